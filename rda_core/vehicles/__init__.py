@@ -7,6 +7,9 @@
 """
 
 import importlib
+import inspect
+import os
+import stat
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -17,7 +20,8 @@ from rda_core.errors import VehicleFileError
 from rda_core.vehicles.batch import VehicleBatch
 from rda_core.vehicles.matrix import MatrixVehicle
 from rda_core.vehicles.quaternion import QuaternionVehicle
-from rda_core.vehicles.schema import SCHEMA, SCHEMA_VERSION, VehicleParameters, parse
+from rda_core.vehicles.schema import (MAX_FILE_BYTES, SCHEMA, SCHEMA_VERSION, VehicleParameters, is_real,
+                                      parse)
 from rda_core.vehicles.scenarios import default_scenario
 
 #: Built-in vehicles written as Python models (not matrix TOML files):
@@ -45,20 +49,117 @@ def titles():
     return {name: getattr(load(name), "name", name) for name in available()}
 
 
+def _size_text(n):
+    return f"{n / (1 << 20):.1f} MiB" if n >= 1 << 20 else f"{n} bytes"
+
+
 def loads(text, source="<string>"):
     """Build a :class:`MatrixVehicle` from TOML text.
+
+    Parameters
+    ----------
+    text : str or bytes
+        The file's contents (bytes are decoded as UTF-8), at most
+        :data:`~rda_core.vehicles.schema.MAX_FILE_BYTES` bytes.
+    source : str
+        Where the text came from (for messages).
 
     Raises
     ------
     VehicleFileError
-        For TOML syntax errors (with line and column) and invalid values
-        (naming the key).
+        For text over the size limit, TOML syntax errors (with line and
+        column), nesting beyond the limit, and invalid values (naming the key).
     """
+    if isinstance(text, (bytes, bytearray)):
+        if len(text) > MAX_FILE_BYTES:
+            raise VehicleFileError("", f"{source}: larger than the {_size_text(MAX_FILE_BYTES)} a vehicle file may "
+                                       f"have ({_size_text(len(text))}): is this a vehicle file?")
+        try:
+            text = bytes(text).decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise VehicleFileError("", f"{source}: not UTF-8 text ({exc.reason} at byte {exc.start}): "
+                                       "save the file as UTF-8") from None
+    if not isinstance(text, str):
+        raise VehicleFileError("", f"{source}: vehicle file text must be str or bytes, got {type(text).__name__}")
+    if len(text) > MAX_FILE_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
+        raise VehicleFileError("", f"{source}: larger than the {_size_text(MAX_FILE_BYTES)} a vehicle file may "
+                                   "have: is this a vehicle file?")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise VehicleFileError("", f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise VehicleFileError("", f"{source}: arrays or inline tables nest too deeply to read (a vehicle file "
+                                   "needs at most 5 levels): flatten the file") from None
     return MatrixVehicle(parse(data, source))
+
+
+def read_limited(path, limit=MAX_FILE_BYTES):
+    """Read at most ``limit`` bytes of a regular file.
+
+    Opens without blocking (a FIFO cannot hang the caller), refuses
+    anything that is not a regular file (``/dev/zero``, a FIFO, a
+    directory) and reads at most ``limit + 1`` bytes, so an oversized file is
+    refused without being read in full.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    limit : int
+        Largest accepted size [bytes].
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    VehicleFileError
+        Unreadable, not a regular file, or larger than ``limit``.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except (OSError, ValueError, TypeError) as exc:
+        raise VehicleFileError("", f"cannot read vehicle file {path}: {exc}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "a special file")
+            raise VehicleFileError("", f"cannot read vehicle file {path}: it is {kind}, not a regular file")
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 16, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise VehicleFileError("", f"cannot read vehicle file {path}: {exc}") from None
+    finally:
+        os.close(fd)
+    if size > limit:
+        raise VehicleFileError("", f"vehicle file {path} is larger than the {_size_text(limit)} a vehicle file "
+                                   "may have: is this a vehicle file?")
+    return b"".join(chunks)
+
+
+def _python_vehicle(key, options):
+    module, factory = _PYTHON_VEHICLES[key].split(":")
+    cls = getattr(importlib.import_module(module), factory)
+    params = inspect.signature(cls).parameters
+    for opt, value in options.items():
+        if opt not in params:
+            raise VehicleFileError(f"options.{opt}", f"{key} has no option {opt!r}; its options: "
+                                                     f"{', '.join(params) or 'none'}")
+        if value is not None and not is_real(value):
+            raise VehicleFileError(f"options.{opt}", f"must be a number, got {type(value).__name__} {value!r}")
+    try:
+        return cls(**options)
+    except VehicleFileError:
+        raise
+    except (ValueError, TypeError, ArithmeticError) as exc:
+        raise VehicleFileError("options", f"{key}: {exc}") from None
 
 
 def load(name_or_path, **options):
@@ -67,9 +168,12 @@ def load(name_or_path, **options):
     Parameters
     ----------
     name_or_path : str or os.PathLike
-        A name from :func:`available` or the path of a ``.toml`` file.
+        A name from :func:`available` or the path of a ``.toml`` file (a
+        regular file of at most
+        :data:`~rda_core.vehicles.schema.MAX_FILE_BYTES` bytes).
     **options
-        Passed to Python-coded vehicles (e.g. an actuator time constant).
+        Passed to Python-coded vehicles (numbers, e.g. an actuator time
+        constant [s]).
 
     Returns
     -------
@@ -78,25 +182,25 @@ def load(name_or_path, **options):
     Raises
     ------
     VehicleFileError
-        Unknown name, unreadable file, or invalid contents.
+        Unknown name or option, unreadable, special or oversized file, or
+        invalid contents.
     """
-    key = str(name_or_path)
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise VehicleFileError("", f"name_or_path must be a vehicle name or a path, got "
+                                   f"{type(name_or_path).__name__} {name_or_path!r}")
+    key = os.fspath(name_or_path) if isinstance(name_or_path, os.PathLike) else name_or_path
+    if isinstance(key, bytes):
+        key = os.fsdecode(key)
     if key in _PYTHON_VEHICLES:
-        module, factory = _PYTHON_VEHICLES[key].split(":")
-        return getattr(importlib.import_module(module), factory)(**options)
+        return _python_vehicle(key, options)
     if options:
         raise VehicleFileError("", f"matrix vehicles take no options, got {sorted(options)}")
-    builtin = _data_dir() / f"{key}.toml"
-    if "/" not in key and not key.endswith(".toml"):
-        if not builtin.is_file():
+    if "/" not in key and os.sep not in key and not key.endswith(".toml"):
+        builtin = _data_dir() / f"{key}.toml"
+        if not key or not builtin.is_file():
             raise VehicleFileError("", f"unknown vehicle {key!r}; available: {', '.join(available())}")
         return loads(builtin.read_text(encoding="utf-8"), source=key)
-    path = Path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise VehicleFileError("", f"cannot read vehicle file {path}: {exc}") from None
-    return loads(text, source=str(path))
+    return loads(read_limited(key), source=str(key))
 
 
 def builtin_path(name):
@@ -117,6 +221,6 @@ def save(vehicle, path):
     Path(path).write_text(dumps(vehicle), encoding="utf-8")
 
 
-__all__ = ["available", "titles", "load", "loads", "save", "dumps", "builtin_path", "MatrixVehicle",
+__all__ = ["available", "titles", "load", "loads", "read_limited", "save", "dumps", "builtin_path", "MatrixVehicle",
            "VehicleParameters", "VehicleBatch", "QuaternionVehicle", "SCHEMA", "SCHEMA_VERSION", "VehicleFileError",
            "default_scenario"]

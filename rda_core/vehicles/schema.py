@@ -14,6 +14,7 @@ validation and for the README's table) and annotated in
 """
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,90 @@ QUADRATIC_DAMPING_KEYS = ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr")
 _LIN_UNITS = ("N s/m",) * 3 + ("N m s/rad",) * 3
 _QUAD_UNITS = ("N s^2/m^2",) * 3 + ("N m s^2/rad^2",) * 3
 _AM_UNITS = ("kg",) * 3 + ("kg m^2/rad",) * 3
+
+# ----------------------------------------------------------------------------- limits
+#: Largest vehicle file [bytes] :func:`rda_core.vehicles.load` reads (1 MiB; the
+#: built-in files are under 5 kB, a designer file with a hundred components under 50 kB).
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of tables and arrays (the top-level table counts as 1;
+#: ``thrusters.T`` reaches 4, a designer component's ``size`` 5).
+MAX_DEPTH = 10
+#: Most keys plus array elements in one file (a 64-thruster vehicle has about 1,000).
+MAX_ENTRIES = 100_000
+#: Most thrusters: the largest work-class ROVs carry a dozen, BlueROV2 Heavy 8;
+#: 64 keeps allocation, linearisation and the per-thruster plots and CSV columns usable.
+MAX_THRUSTERS = 64
+#: Longest vehicle name and thruster name [characters].
+MAX_NAME_LENGTH = 200
+MAX_THRUSTER_NAME_LENGTH = 64
+#: Most coefficients of ``thrust_curve``, ``dynamics_num`` and ``dynamics_den``.
+MAX_POLYNOMIAL_COEFFICIENTS = 16
+#: Largest condition number of the mass matrix M = M_RB + M_A (inverted at every step).
+MAX_MASS_CONDITION = 1e12
+
+
+@dataclass(frozen=True)
+class Bound:
+    """Magnitude bound of a physical value: magnitudes no vehicle has are refused.
+
+    Parameters
+    ----------
+    high : float
+        Largest magnitude ``|value|`` [the key's SI unit].
+    low : float
+        Smallest value of a positive quantity (0: only the key's sign rule).
+    unit : str
+    reason : str
+        Why no vehicle lies outside (shown in the error message).
+    """
+
+    high: float
+    low: float = 0.0
+    unit: str = ""
+    reason: str = ""
+
+    def text(self):
+        """The bound as shown in the README table, e.g. ``"1e-03 .. 1e+08"``."""
+        return f"{self.low:g} .. {self.high:g}" if self.low else f"|x| <= {self.high:g}"
+
+
+_LENGTH = Bound(1e3, unit="m", reason="no vehicle is a kilometre long")
+_INERTIA = Bound(1e15, unit="kg m^2", reason="a 200 m, 1e8 kg vessel has moments below 1e13 kg m^2")
+_DERIV = Bound(1e15, unit="SI", reason="a 200 m vessel's derivatives, which scale like rho L^5, stay below 1e15")
+_WEIGHT = Bound(1e10, unit="N", reason="the weight of 1e8 kg is 1e9 N")
+_THRUST = Bound(1e8, unit="N", reason="the largest ship propellers deliver about 4e6 N")
+
+#: (table, key) -> Bound.  Keys not listed are not physical magnitudes.
+BOUNDS = {
+    ("environment", "rho"): Bound(2000.0, 500.0, "kg/m^3", "water is 998-1,030 kg/m^3, dense brines 1,300"),
+    ("environment", "g"): Bound(30.0, 0.1, "m/s^2", "from Enceladus (0.11 m/s^2) to Jupiter (24.8 m/s^2)"),
+    ("rigid_body", "mass"): Bound(1e8, 1e-3, "kg",
+                                  "from one gram to twice the heaviest submarine ever built (4.8e7 kg)"),
+    ("rigid_body", "r_G"): _LENGTH,
+    **{("rigid_body", k): _INERTIA for k in ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")},
+    ("hydrostatics", "W"): _WEIGHT,
+    ("hydrostatics", "B"): _WEIGHT,
+    ("hydrostatics", "volume"): Bound(1e6, unit="m^3", reason="1e8 kg of vehicle displaces 1e5 m^3"),
+    ("hydrostatics", "r_B"): _LENGTH,
+    **{("added_mass", k): _DERIV for k in ADDED_MASS_KEYS + ("matrix",)},
+    **{("damping", k): _DERIV for k in LINEAR_DAMPING_KEYS + QUADRATIC_DAMPING_KEYS + ("linear_matrix",)},
+    ("thrusters", "T"): Bound(1e3, unit="-, m", reason="rows X Y Z are unit directions, rows K M N moment "
+                                                      "arms of a vehicle under 1 km"),
+    ("thrusters", "position"): _LENGTH,
+    ("thrusters", "direction"): Bound(1e6, unit="-", reason="a direction is normalised on load; "
+                                                            "write it with components near 1"),
+    ("thrusters", "max_force"): _THRUST,
+    ("thrusters", "min_force"): _THRUST,
+    ("thrusters", "time_constant"): Bound(1e4, 1e-4, "s", "a lag under 0.1 ms is no thruster's "
+                                                          "(drop the thrusters' dynamics with actuators=None)"),
+    ("thrusters", "gain"): Bound(1e6, 1e-6, "-", "a static gain beyond 1e+-6 is a unit mistake"),
+    ("thrusters", "thrust_curve"): _THRUST,
+    ("thrusters", "command_limits"): Bound(1e6, unit="-", reason="commands are normalised, rpm or volts"),
+    ("thrusters", "dynamics_num"): Bound(1e12, unit="-", reason="coefficients of a thruster's G(s)"),
+    ("thrusters", "dynamics_den"): Bound(1e12, unit="-", reason="coefficients of a thruster's G(s)"),
+}
+#: Fastest pole of a thruster's G(s) [rad/s].
+MAX_POLE = 1e6
 
 #: table -> key -> (unit, meaning).  ``None`` as table means the top level.
 SCHEMA = {
@@ -180,6 +265,31 @@ def _check_known(table, values):
             raise VehicleFileError(_key(table, key), f"unknown key (allowed: {known})")
 
 
+def is_real(value):
+    """True for a real number (int, float, numpy scalar); False for bool, str and everything else."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _type_text(value):
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+def _check_bound(full, bound, value):
+    """Refuse a finite value outside ``bound`` (a scalar or an ndarray)."""
+    arr = np.abs(np.asarray(value, dtype=float))
+    if arr.size and arr.max() > bound.high:
+        got = float(np.asarray(value, dtype=float).reshape(-1)[int(np.argmax(arr))])
+        raise VehicleFileError(
+            full, f"{got:g} {bound.unit} is a magnitude no vehicle has: |value| must be <= {bound.high:g} "
+                  f"{bound.unit} ({bound.reason})")
+    if bound.low and arr.size and arr.min() < bound.low:
+        got = float(np.asarray(value, dtype=float).reshape(-1)[int(np.argmin(arr))])
+        raise VehicleFileError(
+            full, f"{got:g} {bound.unit} is a magnitude no vehicle has: must be >= {bound.low:g} {bound.unit} "
+                  f"({bound.reason})")
+
+
 def _number(table, values, key, default=None, *, positive=False, nonpositive=False):
     full = _key(table, key)
     if key not in values:
@@ -187,8 +297,9 @@ def _number(table, values, key, default=None, *, positive=False, nonpositive=Fal
             raise VehicleFileError(full, "required key is missing")
         return float(default)
     value = values[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise VehicleFileError(full, f"must be a number, got {type(value).__name__} {value!r}")
+    if not is_real(value):
+        raise VehicleFileError(full, f"must be a number, got {_type_text(value)} (write it without quotes; "
+                                     "true/false are not numbers)")
     value = float(value)
     if not math.isfinite(value):
         raise VehicleFileError(full, f"must be finite, got {value}")
@@ -197,7 +308,39 @@ def _number(table, values, key, default=None, *, positive=False, nonpositive=Fal
     if nonpositive and value > 0:
         raise VehicleFileError(
             full, f"must be <= 0 (SNAME sign: a stable vehicle has negative derivatives), got {value:g}")
+    bound = BOUNDS.get((table, key))
+    if bound is not None:
+        _check_bound(full, bound, value)
     return value
+
+
+def _strict_array(full, raw, shape):
+    """ndarray of ``raw`` (nested lists of real numbers only) or VehicleFileError."""
+    if isinstance(raw, np.ndarray):
+        if raw.dtype.kind not in "iuf":
+            raise VehicleFileError(full, f"must be an array of numbers of shape {_shape_text(shape)}, "
+                                         f"got an array of {raw.dtype}")
+        return raw.astype(float)
+    if not isinstance(raw, (list, tuple)):
+        raise VehicleFileError(full, f"must be an array of numbers of shape {_shape_text(shape)}, "
+                                     f"got {_type_text(raw)}")
+    stack = [(raw, 1)]
+    while stack:
+        item, depth = stack.pop()
+        for v in item:
+            if isinstance(v, (list, tuple)):
+                if depth >= len(shape):
+                    raise VehicleFileError(full, f"must have shape {_shape_text(shape)}: "
+                                                 f"too deeply nested ({depth + 1} levels)")
+                stack.append((v, depth + 1))
+            elif not is_real(v):
+                raise VehicleFileError(full, f"must contain only numbers, got {_type_text(v)} "
+                                             "(write numbers without quotes; true/false are not numbers)")
+    try:
+        return np.array(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise VehicleFileError(full, f"must be a rectangular array of numbers of shape {_shape_text(shape)}") \
+            from None
 
 
 def _array(table, values, key, shape, default=None):
@@ -206,16 +349,59 @@ def _array(table, values, key, shape, default=None):
         if default is None:
             raise VehicleFileError(full, "required key is missing")
         return np.array(default, dtype=float)
-    raw = values[key]
-    try:
-        arr = np.array(raw, dtype=float)
-    except (TypeError, ValueError):
-        raise VehicleFileError(full, f"must be an array of numbers of shape {shape}") from None
+    arr = _strict_array(full, values[key], shape)
     if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
         raise VehicleFileError(full, f"must have shape {_shape_text(shape)}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise VehicleFileError(full, "must contain only finite numbers")
+    bound = BOUNDS.get((table, key))
+    if bound is not None:
+        _check_bound(full, bound, arr)
     return arr
+
+
+def check_structure(data, source="<dict>"):
+    """Refuse a parsed file whose structure exceeds the documented limits.
+
+    Walks the nested tables and arrays without recursion (so a cyclic or
+    deeply nested Python object cannot exhaust the stack).
+
+    Parameters
+    ----------
+    data : dict
+    source : str
+        Where the data came from (for messages).
+
+    Raises
+    ------
+    VehicleFileError
+        Nesting deeper than :data:`MAX_DEPTH`, more than :data:`MAX_ENTRIES`
+        keys and array elements, or a key that is not a string.
+    """
+    entries = 0
+    stack = [(data, 1, "")]
+    while stack:
+        node, depth, path = stack.pop()
+        if depth > MAX_DEPTH:
+            raise VehicleFileError(path, f"tables and arrays nest deeper than {MAX_DEPTH} levels "
+                                         "(the schema needs at most 5): flatten the file")
+        if isinstance(node, dict):
+            items = node.items()
+        elif isinstance(node, np.ndarray):
+            entries += node.size
+            items = ()
+        else:
+            items = enumerate(node)
+        for k, v in items:
+            entries += 1
+            if entries > MAX_ENTRIES:
+                raise VehicleFileError("", f"{source}: more than {MAX_ENTRIES} keys and array elements "
+                                           "(a vehicle file needs about 1,000): is this a vehicle file?")
+            if isinstance(node, dict) and not isinstance(k, str):
+                raise VehicleFileError(path, f"keys must be strings, got {_type_text(k)}")
+            if isinstance(v, (dict, list, tuple, np.ndarray)):
+                sub = f"{path}.{k}" if isinstance(node, dict) and path else (str(k) if not path else f"{path}[{k}]")
+                stack.append((v, depth + 1, sub))
 
 
 def _shape_text(shape):
@@ -347,8 +533,14 @@ def _polynomial_thrusters(t, n):
     coef = _array("thrusters", t, "thrust_curve", (None,))
     if coef.size == 0 or not np.any(coef):
         raise VehicleFileError("thrusters.thrust_curve", "needs at least one non-zero coefficient")
-    limits = _array("thrusters", t, "command_limits", (None,) if np.ndim(t.get("command_limits", [])) == 1
-                    else (n, 2), default=[-1.0, 1.0])
+    for key in ("thrust_curve", "dynamics_num", "dynamics_den"):
+        if key in t and np.size(t[key]) > MAX_POLYNOMIAL_COEFFICIENTS:
+            raise VehicleFileError(f"thrusters.{key}", f"at most {MAX_POLYNOMIAL_COEFFICIENTS} coefficients "
+                                                       f"(degree {MAX_POLYNOMIAL_COEFFICIENTS - 1}), "
+                                                       f"got {np.size(t[key])}")
+    raw_limits = t.get("command_limits", [])
+    flat = isinstance(raw_limits, (list, tuple)) and not any(isinstance(v, (list, tuple)) for v in raw_limits)
+    limits = _array("thrusters", t, "command_limits", (None,) if flat else (n, 2), default=[-1.0, 1.0])
     if limits.ndim == 1:
         if limits.shape != (2,):
             raise VehicleFileError("thrusters.command_limits", f"must be [lower, upper] or {n} such pairs")
@@ -367,8 +559,14 @@ def _polynomial_thrusters(t, n):
     if den[-1] == 0 or abs(num[-1] / den[-1] - 1.0) > 1e-9:
         raise VehicleFileError("thrusters.dynamics_num",
                                "G(s) must have unity DC gain (num[-1] == den[-1]): the curve is the static thrust")
-    if den.size > 1 and np.any(np.roots(den).real >= 0):
-        raise VehicleFileError("thrusters.dynamics_den", "G(s) must be stable (all poles in the left half-plane)")
+    if den.size > 1:
+        poles = np.roots(den)
+        if not np.all(np.isfinite(poles)) or np.any(np.abs(poles) > MAX_POLE):
+            raise VehicleFileError("thrusters.dynamics_den",
+                                   f"G(s) has a pole faster than {MAX_POLE:g} rad/s (no thruster responds in "
+                                   "under a microsecond): check the coefficients' powers of s")
+        if np.any(poles.real >= 0):
+            raise VehicleFileError("thrusters.dynamics_den", "G(s) must be stable (all poles in the left half-plane)")
     curve = np.polynomial.Polynomial(coef)
     roots = curve.deriv().roots() if coef.size > 1 else np.zeros(0)
     real = roots[np.abs(np.imag(roots)) < 1e-12].real
@@ -378,7 +576,13 @@ def _polynomial_thrusters(t, n):
         vals = curve(pts)
         lo.append(vals.min())
         hi.append(vals.max())
-    return np.array(lo), np.array(hi)
+    lo, hi = np.array(lo), np.array(hi)
+    reach = np.abs(np.concatenate([lo, hi]))
+    if not np.all(np.isfinite(reach)) or reach.max() > _THRUST.high:
+        raise VehicleFileError("thrusters.thrust_curve",
+                               f"reaches {reach.max():.3g} N within command_limits; |thrust| must be <= "
+                               f"{_THRUST.high:g} N ({_THRUST.reason})")
+    return lo, hi
 
 
 def _thrusters(data):
@@ -387,6 +591,7 @@ def _thrusters(data):
         if "position" in t or "direction" in t:
             raise VehicleFileError("thrusters.T", "give either T or position + direction, not both")
         T = _array("thrusters", t, "T", (6, None))
+        key_n = "thrusters.T"
     else:
         pos = _array("thrusters", t, "position", (None, 3))
         dirs = _array("thrusters", t, "direction", (None, 3))
@@ -394,26 +599,36 @@ def _thrusters(data):
             raise VehicleFileError("thrusters.direction",
                                    f"needs one row per position ({pos.shape[0]}), got {dirs.shape[0]}")
         norms = np.linalg.norm(dirs, axis=1)
-        if np.any(norms == 0):
+        if np.any(norms < 1e-9):
             raise VehicleFileError("thrusters.direction",
-                                   f"thruster {int(np.argmin(norms)) + 1} has a zero direction vector")
+                                   f"thruster {int(np.argmin(norms)) + 1} has a zero direction vector "
+                                   "(length below 1e-9)")
         dirs = dirs / norms[:, None]
         T = np.vstack([dirs.T, np.cross(pos, dirs).T])
+        key_n = "thrusters.position"
     n = T.shape[1]
     if n == 0:
-        raise VehicleFileError("thrusters.T", "needs at least one thruster column")
+        raise VehicleFileError(key_n, "needs at least one thruster column")
+    if n > MAX_THRUSTERS:
+        raise VehicleFileError(key_n, f"at most {MAX_THRUSTERS} thrusters, got {n} (the largest ROVs carry a "
+                                      "dozen; allocation, linearisation and the per-thruster plots are sized "
+                                      "for a few dozen)")
     names = t.get("names", [f"T{i + 1}" for i in range(n)])
-    if not (isinstance(names, list) and len(names) == n and all(isinstance(s, str) and s for s in names)):
+    if not (isinstance(names, (list, tuple)) and len(names) == n
+            and all(isinstance(s, str) and s.strip() for s in names)):
         raise VehicleFileError("thrusters.names", f"must be a list of {n} non-empty strings")
+    for s in names:
+        _check_signal_name("thrusters.names", s, MAX_THRUSTER_NAME_LENGTH)
     if len(set(names)) != n:
         raise VehicleFileError("thrusters.names", "names must be unique")
+    names = list(names)
 
     def per_thruster(key, default=None):
         if key not in t:
             if default is None:
                 raise VehicleFileError(f"thrusters.{key}", "required key is missing")
             return np.array(default, dtype=float)
-        if isinstance(t[key], list):
+        if isinstance(t[key], (list, tuple, np.ndarray)):
             return _array("thrusters", t, key, (n,))
         return np.full(n, _number("thrusters", t, key))
 
@@ -433,8 +648,10 @@ def _thrusters(data):
             raise VehicleFileError("thrusters.actuated_dofs",
                                    f"T has rank {rank} < 6: list the {rank} body DOFs the thrusters control")
         dofs = list(DOF_NAMES)
-    if not (isinstance(dofs, list) and dofs and all(d in DOF_NAMES for d in dofs)):
+    if not (isinstance(dofs, (list, tuple)) and dofs and all(isinstance(d, str) and d in DOF_NAMES for d in dofs)):
         raise VehicleFileError("thrusters.actuated_dofs", f"must be a non-empty list drawn from {DOF_NAMES}")
+    if len(set(dofs)) != len(dofs):
+        raise VehicleFileError("thrusters.actuated_dofs", f"lists a DOF twice: {list(dofs)}")
     idx = [DOF_NAMES.index(d) for d in dofs]
     if np.linalg.matrix_rank(T[idx, :]) < len(idx):
         raise VehicleFileError("thrusters.actuated_dofs",
@@ -459,16 +676,18 @@ def parse(data, source="<dict>"):
     """
     if not isinstance(data, dict):
         raise VehicleFileError("", f"{source}: a vehicle file must be a TOML table")
+    check_structure(data, source)
     for key, value in data.items():
         if key not in SCHEMA[None] and key not in SCHEMA:
             raise VehicleFileError(key, "unknown key or table (allowed: "
                                    + ", ".join(sorted(set(SCHEMA[None]) | {k for k in SCHEMA if k})) + ")")
     version = data.get("schema_version")
-    if version != SCHEMA_VERSION:
-        raise VehicleFileError("schema_version", f"must be {SCHEMA_VERSION}, got {version!r}")
+    if not (isinstance(version, int) and not isinstance(version, bool) and version == SCHEMA_VERSION):
+        raise VehicleFileError("schema_version", f"must be {SCHEMA_VERSION} (an integer), got {version!r}")
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         raise VehicleFileError("name", "required non-empty string")
+    _check_signal_name("name", name, MAX_NAME_LENGTH)
     description = data.get("description", "")
     if not isinstance(description, str):
         raise VehicleFileError("description", "must be a string")
@@ -489,9 +708,27 @@ def parse(data, source="<dict>"):
         thruster_names=names, f_min=f_min, f_max=f_max, time_constant=tc, gain=gain,
         actuated_dofs=dofs, data=data)
     M = rigid_body_mass_matrix(mass, r_G, I_g) + M_A
-    if not _is_spd(M):
+    if not np.all(np.isfinite(M)) or not _is_spd(M):
         raise VehicleFileError("added_mass", "M = M_RB + M_A is not positive-definite")
+    cond = np.linalg.cond(M)
+    if not cond <= MAX_MASS_CONDITION:
+        raise VehicleFileError("rigid_body", f"the mass matrix M = M_RB + M_A is ill-conditioned (condition number "
+                                             f"{cond:.3g} > {MAX_MASS_CONDITION:g}): its inverse, used at every "
+                                             "step, would lose all precision; check that mass, inertias and "
+                                             "added mass are in kg and kg m^2")
     return params
+
+
+def _check_signal_name(key, name, limit):
+    """A name used in signal and system names: one line, no '.', at most ``limit`` characters."""
+    if len(name) > limit:
+        raise VehicleFileError(key, f"at most {limit} characters, got {len(name)}")
+    if "." in name:
+        raise VehicleFileError(key, f"must not contain '.' (python-control, used for linearisation and "
+                                    f"analysis, reserves it in system and signal names), got {name!r}; "
+                                    "write e.g. '_' or ',' instead")
+    if any(not c.isprintable() for c in name):
+        raise VehicleFileError(key, f"must be one line of printable characters, got {name!r}")
 
 
 def rigid_body_mass_matrix(mass, r_G, I_g):
