@@ -1,7 +1,13 @@
 """Ocean current (NOTES.md section 9): constant in NED."""
 
 import math
+import numbers
 from dataclasses import dataclass
+
+from rda_core.errors import ConfigurationError
+
+#: Fastest current accepted [m/s]: the strongest tidal races run at about 8 m/s.
+MAX_CURRENT_SPEED = 20.0
 
 
 @dataclass(frozen=True)
@@ -24,14 +30,30 @@ class Current:
 
     def __post_init__(self):
         for name in ("speed", "direction", "w"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Current.{name} must be finite")
+            value = getattr(self, name)
+            if not isinstance(value, numbers.Real) or isinstance(value, bool):
+                raise ConfigurationError(f"Current.{name} must be a number, got {type(value).__name__} {value!r}")
+            if not math.isfinite(value):
+                raise ConfigurationError(f"Current.{name} must be finite, got {value}")
+            object.__setattr__(self, name, float(value))
         if self.speed < 0:
-            raise ValueError(f"Current.speed must be >= 0, got {self.speed}")
+            raise ConfigurationError(f"Current.speed must be >= 0 m/s (give the direction it flows towards "
+                                     f"instead of a negative speed), got {self.speed}")
+        for name in ("speed", "w"):
+            if abs(getattr(self, name)) > MAX_CURRENT_SPEED:
+                raise ConfigurationError(
+                    f"Current.{name}: {getattr(self, name):g} m/s is a current no sea has: |{name}| must be <= "
+                    f"{MAX_CURRENT_SPEED:g} m/s (the strongest tidal races run at about 8 m/s)")
+        if abs(self.direction) > 1e3:
+            raise ConfigurationError(f"Current.direction must be an angle in rad with |direction| <= 1000 "
+                                     f"(degrees? use Current.from_degrees), got {self.direction:g}")
 
     @classmethod
     def from_degrees(cls, speed, direction_deg, w=0.0):
         """Current with its direction given in degrees."""
+        if not isinstance(direction_deg, numbers.Real) or isinstance(direction_deg, bool):
+            raise ConfigurationError(f"Current.direction must be a number [deg], got "
+                                     f"{type(direction_deg).__name__} {direction_deg!r}")
         return cls(speed, math.radians(direction_deg), w)
 
     @property

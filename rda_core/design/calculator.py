@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from rda_core.design import _checks
 from rda_core.design.added_mass import added_mass
 from rda_core.design.components import Component, check_components
 from rda_core.design.damping import (OXFORD_ROV, linear_from_quadratic, quadratic_drag,
@@ -70,10 +71,32 @@ class Design:
     thrusters: dict = None
 
     def __post_init__(self):
+        _checks.name("name", self.name)
+        if "." in self.name:
+            raise DesignError("name", f"must not contain '.' (python-control, used for linearisation, reserves it "
+                                      f"in system names), got {self.name!r}; write e.g. '_' instead")
         object.__setattr__(self, "components", check_components(self.components))
-        if self.damping_method not in DAMPING_METHODS:
-            raise DesignError("damping_method", f"must be one of {DAMPING_METHODS}, got {self.damping_method!r}")
+        _checks.choice("damping_method", self.damping_method, DAMPING_METHODS)
+        _checks.choice("added_mass_rule", self.added_mass_rule, ("strip", "toolbox"))
+        _checks.choice("axial", self.axial, ("dnv", "none"))
+        _checks.flag("added_mass_full", self.added_mass_full)
         water_density(self.water)
+        object.__setattr__(self, "g", _checks.number("g", self.g, positive=True, high=30.0, low=0.1, unit="m/s^2",
+                                                     reason="from Enceladus (0.11 m/s^2) to Jupiter (24.8 m/s^2)"))
+        object.__setattr__(self, "toolbox_surge", _checks.number(
+            "toolbox_surge", self.toolbox_surge, nonnegative=True, high=_checks.MAX_MASS, unit="kg"))
+        if self.scale_lengths is not None:
+            object.__setattr__(self, "scale_lengths", _checks.numbers(
+                "scale_lengths", self.scale_lengths, 3, what="lengths [m]", positive=True, **_checks.LENGTH))
+        object.__setattr__(self, "linear_speeds", _checks.numbers(
+            "linear_speeds", self.linear_speeds, 6, what="amplitudes [m/s, rad/s]", nonnegative=True, high=100.0,
+            unit="m/s or rad/s", reason="faster than any vehicle moves"))
+        if not isinstance(self.description, str):
+            raise DesignError("description", f"must be a string, got {type(self.description).__name__}")
+        if self.thrusters is not None and not isinstance(self.thrusters, dict):
+            raise DesignError("thrusters", f"must be the vehicle file's [thrusters] table (a dict) or None, "
+                                           f"got {type(self.thrusters).__name__}")
+        _check_reference(self.reference)
 
     @property
     def rho(self):
@@ -89,6 +112,19 @@ class Design:
         comps = list(self.components)
         comps[index] = component
         return replace(self, components=tuple(comps))
+
+
+def _check_reference(ref):
+    """The scaling rule's reference vehicle: mass [kg], 3 lengths [m], 6 SNAME coefficients."""
+    if not isinstance(ref, dict):
+        raise DesignError("reference", f"must be a table with mass, lengths and coefficients, got {type(ref).__name__}")
+    for key in ("mass", "lengths", "coefficients"):
+        if key not in ref:
+            raise DesignError(f"reference.{key}", "required key is missing")
+    _checks.number("reference.mass", ref["mass"], positive=True, high=_checks.MAX_MASS, unit="kg")
+    _checks.numbers("reference.lengths", ref["lengths"], 3, what="lengths [m]", positive=True, **_checks.LENGTH)
+    _checks.numbers("reference.coefficients", ref["coefficients"], 6, what="SNAME derivatives", high=1e15,
+                    unit="SI")
 
 
 def bounding_box(components):

@@ -30,6 +30,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from rda_core.design import _checks
+from rda_core.design._checks import LENGTH, MAX_DENSITY, MAX_DRAG_COEFFICIENT, MAX_INERTIA, MAX_MASS, MAX_VOLUME
 from rda_core.errors import DesignError
 
 SHAPES = ("box", "cylinder", "sphere", "point", "cad")
@@ -41,33 +43,16 @@ SIZE_FIELDS = MappingProxyType({"box": ("length", "width", "height"), "cylinder"
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
-def _finite(name, fld, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise DesignError(fld, f"must be a number, got {value!r}", name) from None
-    if not math.isfinite(v):
-        raise DesignError(fld, f"must be finite, got {v}", name)
-    return v
+def _finite(name, fld, value, **bounds):
+    return _checks.number(fld, value, name, **bounds)
 
 
-def _positive(name, fld, value):
-    v = _finite(name, fld, value)
-    if v <= 0:
-        raise DesignError(fld, f"must be > 0, got {v:g}", name)
-    return v
+def _positive(name, fld, value, **bounds):
+    return _checks.number(fld, value, name, positive=True, **bounds)
 
 
-def _vector(name, fld, value):
-    try:
-        arr = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise DesignError(fld, f"must be 3 numbers [m], got {value!r}", name) from None
-    if arr.shape != (3,):
-        raise DesignError(fld, f"must be 3 numbers [m], got {arr.size}", name)
-    if not np.all(np.isfinite(arr)):
-        raise DesignError(fld, f"must be finite, got {arr.tolist()}", name)
-    return tuple(float(v) for v in arr)
+def _vector(name, fld, value, **bounds):
+    return _checks.numbers(fld, value, 3, name, what="numbers [m]", **(bounds or LENGTH))
 
 
 def axis_vector(axis, name="?"):
@@ -88,10 +73,10 @@ def axis_vector(axis, name="?"):
         if axis.lower() not in _AXES:
             raise DesignError("axis", f'must be "x", "y", "z" or a vector, got {axis!r}', name)
         return np.array(_AXES[axis.lower()])
-    vec = np.array(_vector(name, "axis", axis))
+    vec = np.array(_vector(name, "axis", axis, high=1e6, unit="-", reason="write a direction with components near 1"))
     norm = np.linalg.norm(vec)
-    if norm == 0:
-        raise DesignError("axis", "must not be the zero vector", name)
+    if norm < 1e-9:
+        raise DesignError("axis", "must not be the zero vector (length below 1e-9)", name)
     return vec / norm
 
 
@@ -154,8 +139,9 @@ class Component:
     def __post_init__(self):
         name = self.name
         if not isinstance(name, str) or not name.strip():
-            raise DesignError("name", "must be a non-empty string", str(name))
-        if self.shape not in SHAPES:
+            raise DesignError("name", "must be a non-empty string", str(name)[:40])
+        _checks.name("name", name, name[:40])
+        if not isinstance(self.shape, str) or self.shape not in SHAPES:
             raise DesignError("shape", f"must be one of {', '.join(SHAPES)}, got {self.shape!r}", name)
         object.__setattr__(self, "position", _vector(name, "position", self.position))
         object.__setattr__(self, "_dims", self._check_size())
@@ -164,17 +150,24 @@ class Component:
             object.__setattr__(self, "axis", tuple(float(v) for v in axis_vector(self.axis, name)))
         for key in ("Cd", "Cd_axial"):
             if getattr(self, key) is not None:
-                object.__setattr__(self, key, _positive(name, key, getattr(self, key)))
+                object.__setattr__(self, key, _positive(name, key, getattr(self, key), high=MAX_DRAG_COEFFICIENT,
+                                                        unit="", reason="drag coefficients of bluff bodies are "
+                                                                        "0.1 to 2"))
+        for key in ("flooded", "hydrodynamic"):
+            object.__setattr__(self, key, _checks.flag(key, getattr(self, key), name))
         if self.shape == "cad":
             self._check_cad()
 
     def _check_size(self):
         fields = SIZE_FIELDS[self.shape]
-        size = tuple(self.size) if np.ndim(self.size) else (self.size,)
+        raw = self.size
+        if isinstance(raw, np.ndarray):
+            raw = raw.tolist()
+        size = tuple(raw) if isinstance(raw, (list, tuple)) else (raw,)
         if len(size) != len(fields):
             raise DesignError("size", f"a {self.shape} needs {len(fields)} value(s) "
                                       f"({', '.join(fields) or 'none'}), got {len(size)}", self.name)
-        dims = tuple(_positive(self.name, f, v) for f, v in zip(fields, size))
+        dims = tuple(_positive(self.name, f, v, **LENGTH) for f, v in zip(fields, size))
         object.__setattr__(self, "size", dims)
         return dims
 
@@ -188,21 +181,26 @@ class Component:
         elif has_m == has_rho:
             raise DesignError("mass", "give exactly one of mass [kg] or density [kg/m^3]", self.name)
         if has_m:
-            m = _finite(self.name, "mass", self.mass)
+            m = _finite(self.name, "mass", self.mass, high=MAX_MASS, unit="kg",
+                        reason="twice the heaviest submarine ever built")
             if m < 0 or (m == 0 and self.shape in ("point", "cad")):
                 raise DesignError("mass", f"must be {'> 0' if self.shape in ('point', 'cad') else '>= 0'}, "
                                           f"got {m:g}", self.name)
             object.__setattr__(self, "mass", m)
         else:
-            object.__setattr__(self, "density", _positive(self.name, "density", self.density))
+            object.__setattr__(self, "density", _positive(self.name, "density", self.density, high=MAX_DENSITY,
+                                                          unit="kg/m^3", reason="osmium, the densest element, "
+                                                                                "is 22,590 kg/m^3"))
 
     def _check_cad(self):
-        if self.inertia is None or len(self.inertia) != 6:
+        inertia = self.inertia.tolist() if isinstance(self.inertia, np.ndarray) else self.inertia
+        if not isinstance(inertia, (list, tuple)) or len(inertia) != 6:
             raise DesignError("inertia", "a CAD entry needs (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) [kg m^2]", self.name)
-        vals = tuple(_finite(self.name, f"inertia.{k}", v)
-                     for k, v in zip(("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"), self.inertia))
+        vals = tuple(_finite(self.name, f"inertia.{k}", v, high=MAX_INERTIA, unit="kg m^2")
+                     for k, v in zip(("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"), inertia))
         object.__setattr__(self, "inertia", vals)
-        vol = _finite(self.name, "volume", self.volume)
+        vol = _finite(self.name, "volume", self.volume, high=MAX_VOLUME, unit="m^3",
+                      reason="1e8 kg of vehicle displaces 1e5 m^3")
         if vol < 0:
             raise DesignError("volume", f"must be >= 0, got {vol:g}", self.name)
         object.__setattr__(self, "volume", vol)
@@ -287,7 +285,11 @@ def check_components(components):
     -------
     tuple of Component
     """
+    if isinstance(components, (str, bytes, dict)) or not hasattr(components, "__iter__"):
+        raise DesignError("components", f"must be a list of Component objects, got {type(components).__name__}")
     comps = tuple(components)
+    if len(comps) > _checks.MAX_COMPONENTS:
+        raise DesignError("components", f"at most {_checks.MAX_COMPONENTS} components, got {len(comps)}")
     if not comps:
         raise DesignError("components", "a design needs at least one component")
     seen = set()

@@ -14,6 +14,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from rda_core.design._checks import number
 from rda_core.design.components import check_components
 from rda_core.errors import DesignError
 
@@ -28,10 +29,8 @@ def water_density(water):
         if water not in WATER_DENSITY:
             raise DesignError("water", f'must be "sea", "fresh" or a density [kg/m^3], got {water!r}')
         return WATER_DENSITY[water]
-    rho = float(water)
-    if not np.isfinite(rho) or rho <= 0:
-        raise DesignError("water", f"density must be > 0 [kg/m^3], got {water!r}")
-    return rho
+    return number("water", water, positive=True, low=500.0, high=2000.0, unit="kg/m^3",
+                  reason="water is 998-1,030 kg/m^3, dense brines 1,300; or write \"sea\" or \"fresh\"")
 
 
 @dataclass(frozen=True)

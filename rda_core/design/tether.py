@@ -35,11 +35,32 @@ import numpy as np
 from scipy.integrate import solve_bvp
 from scipy.optimize import brentq
 
+from rda_core.design import _checks
 from rda_core.errors import DesignError
 from rda_core.kinematics import Rzyx
 
 
 _MAX_BRACKET = 200
+#: Longest tether [m]: the deepest ocean is 11 km.
+MAX_TETHER_LENGTH = 1e5
+_TETHER_BOUNDS = {
+    "length": dict(high=MAX_TETHER_LENGTH, unit="m", reason="the deepest ocean is 11 km"),
+    "diameter": dict(high=1.0, unit="m", reason="umbilicals are a few centimetres thick"),
+    "EA": dict(high=1e13, unit="N", reason="a 1 m steel bar has EA = 1.6e11 N; write inf for inextensible"),
+    "weight": dict(high=1e5, unit="N/m", reason="a 1 m steel bar weighs 5.4e4 N/m in water"),
+    "rho": dict(low=500.0, high=2000.0, unit="kg/m^3", reason="water is 998-1,030 kg/m^3, dense brines 1,300"),
+    "Cn": dict(high=100.0, reason="drag coefficients of cables are about 1"),
+    "Ct": dict(high=100.0, reason="drag coefficients of cables are about 1"),
+}
+
+
+def _current(current):
+    """(speed [m/s], direction [rad]) of a uniform current, checked."""
+    speed, direction = _checks.numbers("tether.current", current, 2, what="numbers (speed [m/s], direction [rad])")
+    if speed < 0 or speed > 20.0:
+        raise DesignError("tether.current", f"speed must be 0 .. 20 m/s (the strongest tidal races run at about "
+                                            f"8 m/s), got {speed:g}")
+    return speed, direction
 
 
 class TetherSlackError(DesignError):
@@ -79,14 +100,13 @@ class Tether:
     rho: float = 1025.0
 
     def __post_init__(self):
-        for key in ("length", "diameter", "EA", "weight", "rho"):
+        for key in ("length", "diameter", "EA", "weight", "rho", "Cn", "Ct"):
             v = getattr(self, key)
-            if not isinstance(v, (int, float)) or np.isnan(v) or v <= 0 or (np.isinf(v) and key != "EA"):
-                raise DesignError(f"tether.{key}", f"must be a finite number > 0, got {v!r}")
-        for key in ("Cn", "Ct"):
-            v = getattr(self, key)
-            if not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-                raise DesignError(f"tether.{key}", f"must be >= 0, got {v!r}")
+            if key == "EA" and _checks.is_real(v) and v == np.inf:
+                object.__setattr__(self, key, np.inf)
+                continue
+            sign = dict(nonnegative=True) if key in ("Cn", "Ct") else dict(positive=True)
+            object.__setattr__(self, key, _checks.number(f"tether.{key}", v, **sign, **_TETHER_BOUNDS[key]))
 
     @classmethod
     def from_material(cls, length, diameter, E, weight, **kw):
@@ -292,11 +312,17 @@ def solve_tether(tether, end, current=(0.0, 0.0), slack_tension=None, tol=1e-6, 
     TetherSolveError
         solve_bvp did not converge.
     """
-    end = np.asarray(end, dtype=float)
-    if end.shape != (3,) or not np.all(np.isfinite(end)):
-        raise DesignError("tether.end", f"must be 3 finite numbers [m], got {end.tolist()}")
+    if not isinstance(tether, Tether):
+        raise DesignError("tether", f"must be a Tether, got {type(tether).__name__}")
+    end = np.array(_checks.numbers("tether.end", end, 3, what="numbers [m]", high=MAX_TETHER_LENGTH, unit="m",
+                                   reason="the deepest ocean is 11 km"))
+    current = _current(current)
+    tol = _checks.number("tether.tol", tol, positive=True, high=1.0, low=1e-12)
+    if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not 3 <= nodes <= 10000:
+        raise DesignError("tether.nodes", f"must be an integer 3 .. 10000, got {nodes!r}")
     L = tether.length
-    slack = 1e-3 * tether.weight * L if slack_tension is None else slack_tension
+    slack = 1e-3 * tether.weight * L if slack_tension is None else _checks.number(
+        "tether.slack_tension", slack_tension, nonnegative=True, high=1e13, unit="N")
     s = L * (1 - np.cos(np.linspace(0, np.pi, nodes))) / 2
     y0, p0 = _guess(tether, end, s)
     v_c = current_vector(*current)
@@ -342,6 +368,12 @@ def tether_force(tether, offset, depth, bearing=0.0, current=(0.0, 0.0), attachm
         Body-frame force [N] and moment about the body origin [N m].
     solution : TetherSolution
     """
+    offset = _checks.number("tether.offset", offset, nonnegative=True, high=MAX_TETHER_LENGTH, unit="m",
+                            reason="the deepest ocean is 11 km")
+    depth = _checks.number("tether.depth", depth, high=MAX_TETHER_LENGTH, unit="m", reason="the deepest ocean is 11 km")
+    bearing = _checks.number("tether.bearing", bearing, high=1e3, unit="rad")
+    attachment = _checks.numbers("tether.attachment", attachment, 3, what="numbers [m]", **_checks.LENGTH)
+    attitude = _checks.numbers("tether.attitude", attitude, 3, what="angles [rad]", high=1e3, unit="rad")
     end = np.array([offset * np.cos(bearing), offset * np.sin(bearing), depth])
     sol = solve_tether(tether, end, current, **options)
     return sol.body_load(attitude, attachment), sol

@@ -18,9 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rda_core.design import _checks
 from rda_core.design.tether import TetherSlackError, TetherSolveError, tether_force
 from rda_core.errors import DesignError, SimulationCancelled
 from rda_core.kinematics import Rzyx
+
+#: Most offsets in one sweep (each is a boundary-value solve).
+MAX_SWEEP_POINTS = 500
 
 
 @dataclass(frozen=True)
@@ -71,9 +75,14 @@ def tether_sweep(tether, offsets, depth, bearing=0.0, current=(0.0, 0.0), progre
     -------
     TetherSweep
     """
-    offsets = np.asarray(offsets, dtype=float)
-    if offsets.ndim != 1 or offsets.size == 0 or not np.all(np.isfinite(offsets)) or np.any(offsets < 0):
-        raise DesignError("tether.offsets", "must be a non-empty list of finite offsets >= 0 [m]")
+    if isinstance(offsets, np.ndarray):
+        offsets = offsets.tolist()
+    if not isinstance(offsets, (list, tuple)) or not offsets or len(offsets) > MAX_SWEEP_POINTS:
+        raise DesignError("tether.offsets", f"must be a non-empty list of at most {MAX_SWEEP_POINTS} finite "
+                                            "offsets >= 0 [m]")
+    offsets = np.array(_checks.numbers("tether.offsets", offsets, len(offsets), what="offsets [m]",
+                                       nonnegative=True, high=1e5, unit="m"))
+    bearing = _checks.number("tether.bearing", bearing, high=1e3, unit="rad")
     u = np.array([np.cos(bearing), np.sin(bearing), 0.0])
     c = np.array([-np.sin(bearing), np.cos(bearing), 0.0])
     out = np.full((3, offsets.size), np.nan)
@@ -151,6 +160,18 @@ class PolynomialFit:
         return f"{y} = {text}"
 
 
+def _points(field, values):
+    """1-D float array of real numbers (NaN allowed: a missing point); strings and booleans refused."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in "iuf":
+        return values.astype(float)
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
+    if not isinstance(values, (list, tuple)) or any(not _checks.is_real(v) for v in values):
+        raise DesignError(field, "must be a list of numbers (NaN marks a missing point; strings and true/false "
+                                 "are not numbers)")
+    return np.array(values, dtype=float)
+
+
 def fit_polynomial(x, y, degree):
     """Least-squares polynomial fit (numpy.polynomial) ignoring NaN points.
 
@@ -163,11 +184,13 @@ def fit_polynomial(x, y, degree):
     -------
     PolynomialFit
     """
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    x, y = _points("fit.x", x), _points("fit.y", y)
+    if x.shape != y.shape or x.ndim != 1:
+        raise DesignError("fit.y", f"x and y must be 1-D and of the same length, got {x.shape} and {y.shape}")
     keep = np.isfinite(x) & np.isfinite(y)
     x, y = x[keep], y[keep]
-    if not isinstance(degree, (int, np.integer)) or degree < 0:
-        raise DesignError("fit.degree", f"must be an integer >= 0, got {degree!r}")
+    if isinstance(degree, (bool, np.bool_)) or not isinstance(degree, (int, np.integer)) or not 0 <= degree <= 20:
+        raise DesignError("fit.degree", f"must be an integer 0 .. 20, got {degree!r}")
     if x.size <= degree:
         raise DesignError("fit.degree", f"degree {degree} needs more than {degree} valid points, got {x.size}")
     poly = np.polynomial.Polynomial.fit(x, y, degree).convert()

@@ -17,6 +17,8 @@ from rda_core.vehicles.schema import (ADDED_MASS_KEYS, LINEAR_DAMPING_KEYS, QUAD
 
 _OPTION_KEYS = ("added_mass_rule", "added_mass_full", "axial", "toolbox_surge", "damping_method",
                 "linear_speeds", "scale_lengths", "g")
+_COMPONENT_KEYS = ("name", "shape", "size", "mass", "position", "axis", "density", "flooded", "hydrodynamic",
+                   "Cd", "Cd_axial", "inertia", "volume", "cb")
 _AXIS_NAMES = {(1.0, 0.0, 0.0): "x", (0.0, 1.0, 0.0): "y", (0.0, 0.0, 1.0): "z"}
 
 
@@ -42,13 +44,18 @@ def component_from_dict(d):
     if not isinstance(d, dict):
         raise DesignError("components", f"each component must be a table, got {type(d).__name__}")
     values = dict(d)
+    unknown = sorted(str(k) for k in values if k not in _COMPONENT_KEYS)
+    if unknown:
+        raise DesignError("components", f"component {str(d.get('name', '?'))[:40]!r}: unknown key(s) "
+                                        f"{', '.join(unknown)} (allowed: {', '.join(_COMPONENT_KEYS)})")
+    for key in ("name", "shape"):
+        if key not in values:
+            raise DesignError("components", f"component {str(d.get('name', '?'))[:40]!r}: required key {key!r} "
+                                            "is missing")
     for key in ("size", "position", "inertia", "cb"):
-        if key in values and values[key] is not None:
+        if isinstance(values.get(key), list):
             values[key] = tuple(values[key])
-    try:
-        return Component(**values)
-    except TypeError as exc:
-        raise DesignError("components", f"component {d.get('name', '?')!r}: {exc}") from None
+    return Component(**values)
 
 
 def design_to_dict(design):
@@ -64,14 +71,27 @@ def design_to_dict(design):
 
 
 def design_from_dict(table, name="design", thrusters=None, description=""):
-    """Rebuild a :class:`Design` from a ``[design]`` table."""
+    """Rebuild a :class:`Design` from a ``[design]`` table.
+
+    Raises
+    ------
+    DesignError
+        Naming the option or the component and field that is invalid.
+    """
+    if not isinstance(table, dict):
+        raise DesignError("design", f"must be a table, got {type(table).__name__}")
     opts = {k: table[k] for k in _OPTION_KEYS if k in table}
     for key in ("linear_speeds", "scale_lengths"):
-        if key in opts:
+        if isinstance(opts.get(key), list):
             opts[key] = tuple(opts[key])
     if "reference" in table:
+        if not isinstance(table["reference"], dict):
+            raise DesignError("reference", f"must be a table, got {type(table['reference']).__name__}")
         opts["reference"] = dict(table["reference"])
-    comps = tuple(component_from_dict(d) for d in table.get("components", []))
+    comps = table.get("components", [])
+    if not isinstance(comps, (list, tuple)):
+        raise DesignError("components", f"must be a list of component tables, got {type(comps).__name__}")
+    comps = tuple(component_from_dict(d) for d in comps)
     return Design(name=name, components=comps, water=table.get("water", "sea"), thrusters=thrusters,
                   description=description, **opts)
 
