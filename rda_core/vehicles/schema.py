@@ -751,9 +751,36 @@ def rigid_body_mass_matrix(mass, r_G, I_g):
 
 
 def schema_markdown():
-    """The vehicle-file keys as a Markdown table (for the README and the app)."""
-    rows = ["| table | key | unit | meaning |", "|---|---|---|---|"]
+    """The vehicle-file keys as a Markdown table (for the README and the app).
+
+    The ``bounds`` column shows :data:`BOUNDS` (SI units of the key):
+    ``a .. b`` for a positive quantity, ``|x| <= b`` for a signed one.
+    """
+    rows = ["| table | key | unit | meaning | bounds |", "|---|---|---|---|---|"]
     for table, keys in SCHEMA.items():
         for key, (unit, meaning) in keys.items():
-            rows.append(f"| {table or '(top)'} | `{key}` | {unit} | {meaning} |")
+            bound = BOUNDS.get((table, key))
+            rows.append(f"| {table or '(top)'} | `{key}` | {unit} | {meaning} | "
+                        f"{bound.text() if bound else ''} |")
     return "\n".join(rows)
+
+
+def limits_markdown():
+    """The structure limits of a vehicle file as a Markdown list (for the README)."""
+    return "\n".join([
+        f"- file size: at most {MAX_FILE_BYTES:,} bytes (1 MiB); only regular files are read (a device such "
+        "as `/dev/zero`, a FIFO or a directory is refused), and never more than the limit plus one byte;",
+        f"- nesting: at most {MAX_DEPTH} levels of tables and arrays (the schema uses 5);",
+        f"- size: at most {MAX_ENTRIES:,} keys and array elements in the whole file;",
+        f"- thrusters: at most {MAX_THRUSTERS} (the largest work-class ROVs carry a dozen; allocation, "
+        "linearisation and the per-thruster plots and CSV columns are sized for a few dozen);",
+        f"- names: the vehicle name at most {MAX_NAME_LENGTH} characters, thruster names at most "
+        f"{MAX_THRUSTER_NAME_LENGTH}, one line, without `.` (python-control reserves it in system and signal "
+        "names);",
+        f"- polynomials: at most {MAX_POLYNOMIAL_COEFFICIENTS} coefficients in `thrust_curve`, `dynamics_num`, "
+        f"`dynamics_den`; poles of G(s) at most {MAX_POLE:g} rad/s;",
+        f"- mass matrix: M = M_RB + M_A positive-definite with condition number at most {MAX_MASS_CONDITION:g};",
+        "- numbers: strings (`\"1.5\"`) and booleans (`true`) are not numbers; physical values must be finite "
+        "and within the `bounds` column (magnitudes no vehicle has are refused, the message gives the bound "
+        "and its reason).",
+    ])
