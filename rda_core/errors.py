@@ -77,3 +77,55 @@ class DesignError(RDAError, ValueError):
         self.component = component
         where = f"component {component!r}.{field}" if component is not None else field
         super().__init__(f"{where}: {reason}")
+
+
+class TrimError(RDAError, ValueError):
+    """No exact trim (steady operating point) exists.
+
+    Attributes
+    ----------
+    unbalanced : dict
+        State name -> remaining derivative at the best point found (in the
+        state's rate unit, e.g. m/s^2 for a velocity), for the states that
+        cannot be held steady.
+    forces : dict
+        Body DOF -> the unbalanced generalised force M * nu_dot [N or N m]
+        (matrix vehicles only; empty otherwise).
+    x, u : ndarray or None
+        The best (least-squares) state and input found.
+    """
+
+    def __init__(self, message, unbalanced=None, forces=None, x=None, u=None):
+        self.unbalanced = dict(unbalanced or {})
+        self.forces = dict(forces or {})
+        self.x = x
+        self.u = u
+        super().__init__(message)
+
+
+class SingularFrequencyError(RDAError, ArithmeticError):
+    """A frequency response was asked for at a pole of G(s) (e.g. omega = 0 with integrators).
+
+    Attributes
+    ----------
+    omega : float
+        The offending frequency [rad/s].
+    """
+
+    def __init__(self, message, omega=None):
+        self.omega = omega
+        super().__init__(message)
+
+
+class RiccatiError(ConfigurationError):
+    """A Riccati equation (LQR design) could not be solved to the documented accuracy.
+
+    Attributes
+    ----------
+    residual : float or None
+        Relative residual reached.
+    """
+
+    def __init__(self, message, residual=None):
+        self.residual = residual
+        super().__init__(message)

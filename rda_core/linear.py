@@ -5,9 +5,14 @@
 * ``model``: a vehicle, a :class:`~rda_core.model.Plant` (vehicle + thruster
   dynamics + allocation, or a closed loop with a controller, whose input is then
   the set point).
-* Operating point: ``x0``/``u0`` as given, or a trim found by
-  :func:`find_trim` (:func:`scipy.optimize.least_squares`) for a chosen steady
-  body velocity (``trim={"u": 1.5}``) or hover (``trim={}``).
+* Operating point: ``x0``/``u0`` as given, the vehicle's default scenario
+  (its commands converted to the model's own input units: forces [N] for a
+  vehicle without its thrusters), or a trim found by :func:`find_trim`
+  (:func:`scipy.optimize.least_squares`): hover (``trim={}``, all body
+  velocities held at 0, the thrust solved for) or a steady motion
+  (``trim={"u": 1.5}``: that speed held, the other velocities 0).  Where no
+  exact trim exists the error names the DOF that cannot be balanced and the
+  unbalanced force.
 * Jacobians: the model's own ``jacobian(x, u)`` where it has one, otherwise
   central differences with steps scaled to each variable,
   ``h_i = 6e-6 * max(1, |x_i|)`` (the cube root of machine epsilon, which
@@ -23,7 +28,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
-from rda_core.errors import ConfigurationError, RDAError, SingularityError
+from rda_core.errors import ConfigurationError, SingularityError
 from rda_core.model import Plant
 
 #: Body DOF -> the NED position/attitude it moves (default outputs of a vehicle).
@@ -46,12 +51,15 @@ class Linearization:
     residual : float
         max |f(x0, u0)| of the states that should be steady at the trim
         (velocities, attitudes other than yaw, actuator and controller states).
+    input_units : tuple of str
+        Units of ``u0`` and of the inputs of ``sys`` (the model's own).
     """
 
     sys: ct.StateSpace
     x0: np.ndarray
     u0: np.ndarray
     residual: float
+    input_units: tuple = ()
 
 
 def _fun(model):
@@ -90,82 +98,180 @@ def _steady_mask(names):
     return np.array([n not in POSITION_STATES for n in names])
 
 
+#: Body velocities (states a trim holds fixed).
+VELOCITIES = ("u", "v", "w", "p", "q", "r")
+#: A trim is exact when max |f| over the steady states is below this (state-derivative units,
+#: or N / N m for the velocity equations of a matrix vehicle).
+TRIM_TOL = 1e-9
+#: SI unit of a state's rate, for messages.
+_RATE_UNIT = {"m/s": "m/s^2", "rad/s": "rad/s^2", "m": "m/s", "rad": "rad/s", "N": "N/s"}
+
+
+def _force_weight(model, names):
+    """M for the velocity equations of a 6-DOF matrix vehicle (residual in N, N m), else None."""
+    vehicle = model.vehicle if isinstance(model, Plant) else model
+    M = getattr(vehicle, "M", None)
+    if M is None or tuple(names[:6]) != VELOCITIES:
+        return None
+    M = np.asarray(M, dtype=float)
+    return M if M.shape == (6, 6) else None
+
+
 def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None):
-    """Find a steady operating point.
+    """Find a steady operating point (trim) with the body velocities held.
 
     Parameters
     ----------
     model : model or Plant
     velocity : dict, optional
-        Body velocities to hold, e.g. ``{"u": 1.5}`` [m/s]; others are 0
-        unless listed in ``free_states``.  Empty or None: hover.
+        Body velocities to hold at the given values, e.g. ``{"u": 1.5}``
+        [m/s, rad/s]; every other body velocity of the model is held at 0
+        (a straight steady motion).  Empty or None: **hover**, all velocities
+        zero (the vehicle holds its position) and the inputs supply the thrust
+        that balances the restoring forces (BlueROV2 Heavy: W - B).
     x_guess, u_guess : array_like, optional
+        Starting point (the model's default state and zero inputs).
     free_states : sequence of str, optional
-        States the solver may move besides the inputs.  Default: roll and
-        pitch, actuator and controller states (everything but body
-        velocities and positions), plus the velocities not held.
+        States the solver may move besides the inputs.  Default: every state
+        that is neither a body velocity nor an integrating position (roll and
+        pitch, actuator and controller states).  Listing a velocity here lets
+        it float (e.g. ``["w"]`` for a steady descent).
 
     Returns
     -------
-    x0, u0 : ndarray
+    x0 : ndarray
+        Trim state.
+    u0 : ndarray
+        Trim inputs, in the model's own input units (``model.input_units``).
     residual : float
+        max |f(x0, u0)| over the steady states (<= :data:`TRIM_TOL`).
 
     Raises
     ------
-    RDAError
-        When no trim with residual below 1e-6 exists (e.g. a speed beyond the
-        thrusters' reach).
+    ConfigurationError
+        A held velocity is not a state of the model.
+    TrimError
+        No exact trim exists: the message names each DOF that cannot be
+        balanced and by how much (the unbalanced force in N / N m for a matrix
+        vehicle, else the remaining derivative), e.g. an unactuated DOF, or a
+        speed beyond the thrusters' reach (the inputs needed are named with
+        their limits).  ``exc.unbalanced`` and ``exc.forces`` hold the values.
     """
+    from rda_core.errors import TrimError
     names = tuple(model.state_names)
     velocity = dict(velocity or {})
     unknown = [k for k in velocity if k not in names]
     if unknown:
         raise ConfigurationError(f"trim velocity names {unknown} are not states of the model ({names})")
-    x = np.array(model.default_state() if x_guess is None else x_guess, dtype=float)
-    for k, v in velocity.items():
+    x = np.array(model.default_state() if x_guess is None else _full_state(model, x_guess), dtype=float)
+    held = {n: 0.0 for n in VELOCITIES if n in names}
+    held.update({k: float(v) for k, v in velocity.items()})
+    if free_states is not None:
+        bad = [n for n in free_states if n not in names]
+        if bad:
+            raise ConfigurationError(f"free_states {bad} are not states of the model ({names})")
+        for n in free_states:
+            held.pop(n, None)
+    for k, v in held.items():
         x[names.index(k)] = v
     n_in = len(model.input_names)
     u = np.zeros(n_in) if u_guess is None else np.asarray(u_guess, dtype=float)
     if free_states is None:
-        vel = [n for n in ("u", "v", "w", "p", "q", "r") if n in names]
-        free_states = [n for n in names if n not in POSITION_STATES and n not in vel] + \
-                      [n for n in vel if n not in velocity]
+        free_states = [n for n in names if n not in POSITION_STATES and n not in held]
     free_idx = [names.index(n) for n in free_states]
     f = _fun(model)
     mask = _steady_mask(names)
+    steady = [n for n, m in zip(names, mask) if m]
+    Mw = _force_weight(model, names)
 
     def unpack(z):
         xx = x.copy()
         xx[free_idx] = z[:len(free_idx)]
         return xx, z[len(free_idx):]
 
+    def weighted(r):
+        # velocity equations as generalised forces M nu_dot [N, N m]: well scaled, and an
+        # unbalanced force stays on its own DOF instead of spreading through M^-1
+        if Mw is not None:
+            r = r.copy()
+            r[:6] = Mw @ r[:6]
+        return r
+
     def residual(z):
         xx, uu = unpack(z)
-        return f(xx, uu)[mask]
+        return weighted(f(xx, uu))[mask]
 
+    label = f"steady motion {velocity}" if velocity else "hover"
     z0 = np.concatenate([x[free_idx], u])
     # solved without bounds (bounded trust-region steps stall on these badly scaled
     # problems); the input limits are checked afterwards and reported by name
     try:
-        sol = least_squares(residual, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+        sol = least_squares(residual, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000)
     except SingularityError as exc:
-        raise RDAError(f"no trim found for {velocity or 'hover'}: the search reached the Euler "
-                       f"singularity ({exc})") from exc
+        raise TrimError(f"no trim found for {label}: the search reached the Euler singularity ({exc})") from exc
     xx, uu = unpack(sol.x)
-    res = float(np.abs(residual(sol.x)).max()) if mask.any() else 0.0
-    if res > 1e-6:
-        raise RDAError(f"no trim found for {velocity or 'hover'}: residual {res:.3g} "
-                       f"(inputs {np.round(uu, 4).tolist()})")
+    r = residual(sol.x)
+    res_raw = float(np.abs(f(xx, uu)[mask]).max()) if mask.any() else 0.0
+    res = float(np.abs(r).max()) if mask.any() else 0.0
+    if res > TRIM_TOL:
+        units = tuple(getattr(model, "state_units", ("",) * len(names)))
+        raw = f(xx, uu)
+        unbalanced, forces, parts = {}, {}, []
+        for k, n in enumerate(steady):
+            if abs(r[k]) <= max(TRIM_TOL, 1e-6 * res):
+                continue
+            i = names.index(n)
+            unbalanced[n] = float(raw[i])
+            if Mw is not None and i < 6:
+                forces[n] = float(r[k])
+                unit = "N" if i < 3 else "N m"
+                parts.append(f"{n} ({'surge sway heave roll pitch yaw'.split()[i]}): {r[k]:+.4g} {unit} "
+                             f"unbalanced")
+            else:
+                unit = _RATE_UNIT.get(units[i], f"{units[i]}/s" if units[i] else "")
+                parts.append(f"{n}' = {raw[i]:+.4g} {unit} remains")
+        raise TrimError(f"no trim found for {label}: {'; '.join(parts)} (no input or free state can balance "
+                        f"it; inputs {np.round(uu, 4).tolist()})", unbalanced=unbalanced, forces=forces,
+                        x=xx, u=uu)
     lim = np.asarray(model.input_limits, dtype=float)
     over = [(n, v, lo, hi) for n, v, (lo, hi) in zip(model.input_names, uu, lim) if not lo <= v <= hi]
     if over:
         detail = ", ".join(f"{n} = {v:.4g} (limits {lo:g} .. {hi:g})" for n, v, lo, hi in over)
-        raise RDAError(f"no trim found for {velocity or 'hover'} within the input limits: it needs {detail}")
-    return xx, uu, res
+        raise TrimError(f"no trim found for {label} within the input limits: it needs {detail}", x=xx, u=uu)
+    return xx, uu, res_raw
+
+
+def _scenario_inputs(model, vehicle, commands):
+    """The default scenario's plant commands expressed as ``model``'s own inputs (units)."""
+    from rda_core.simulation import build_plant
+    scenario_plant = build_plant(vehicle)
+    commands = np.asarray(commands, dtype=float)
+    if tuple(model.input_names) == tuple(scenario_plant.input_names):
+        return commands
+    default_acts = scenario_plant.actuators
+    if default_acts is None or len(commands) != len(default_acts.input_names):
+        return None
+    # commands -> steady thruster forces [N] through the default actuators' static map
+    if hasattr(default_acts, "static_force"):
+        forces = np.asarray(default_acts.static_force(commands), dtype=float)
+    else:  # first-order lags: the block's states are its forces
+        forces = np.asarray(default_acts.steady_state(commands), dtype=float)
+    acts = model.actuators if isinstance(model, Plant) else None
+    if acts is None:
+        return forces if len(forces) == len(model.input_names) else None
+    if hasattr(acts, "command_for_force"):
+        return np.asarray(acts.command_for_force(forces), dtype=float)
+    return None
 
 
 def _operating_point(model, x0, u0):
-    """x0/u0 as given; missing parts from the vehicle's default scenario (open loop) or rest."""
+    """x0/u0 as given; missing parts from the vehicle's default scenario (open loop) or rest.
+
+    The scenario's inputs are commands of ``rda.build_plant(vehicle)``; for a model
+    with other inputs (the vehicle alone takes forces [N]) they are converted
+    through the default thrusters' static map, so ``u0`` is always in the
+    model's own units.
+    """
     x = np.array(model.default_state(), dtype=float)
     u = np.zeros(len(model.input_names))
     controlled = isinstance(model, Plant) and model.controller is not None
@@ -178,8 +284,9 @@ def _operating_point(model, x0, u0):
             scenario = None
         if scenario is not None and not callable(scenario.get("inputs")):
             nv = len(vehicle.state_names)
-            if len(scenario["inputs"]) == u.size:
-                u = np.asarray(scenario["inputs"], dtype=float)
+            converted = _scenario_inputs(model, vehicle, scenario["inputs"])
+            if converted is not None and len(converted) == u.size:
+                u = converted
             x[:nv] = np.asarray(scenario.get("x0", x[:nv]), dtype=float)
             actuators = model.actuators if isinstance(model, Plant) else None
             if actuators is not None and hasattr(actuators, "steady_state"):
@@ -233,7 +340,7 @@ def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
         State names to output (y = C x); default :func:`default_outputs`.
     trim : dict, optional
         Find the operating point with :func:`find_trim` for these held body
-        velocities (``{}`` = hover).
+        velocities (``{}`` = hover: all velocities 0, thrust solved for).
     inputs : sequence of str, optional
         Keep only these inputs (e.g. the controlled set points of a closed
         loop).  Default: all, except that a closed loop with a PID keeps the
@@ -268,4 +375,7 @@ def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
     D = np.zeros((len(outputs), len(in_names)))
     sys = ct.ss(A, B, C, D, states=list(names), inputs=list(in_names), outputs=list(outputs),
                 name=getattr(getattr(model, "vehicle", model), "name", "model").replace(" ", "_"))
-    return Linearization(sys=sys, x0=x0, u0=u0, residual=res)
+    units = tuple(getattr(model, "input_units", ("",) * len(model.input_names)))
+    if inputs is not None:
+        units = tuple(units[i] for i in idx)
+    return Linearization(sys=sys, x0=x0, u0=u0, residual=res, input_units=units)

@@ -3,7 +3,10 @@
 import control as ct
 import numpy as np
 
-from rda_core.errors import ConfigurationError
+from rda_core.errors import ConfigurationError, SingularFrequencyError
+
+#: A pole within this distance of j omega (relative to max(1, |omega|)) makes G(j omega) singular.
+POLE_TOL = 1e-10
 
 
 def as_statespace(system):
@@ -27,19 +30,60 @@ def default_omega(sys, n=200):
     return np.logspace(np.log10(lo), np.log10(hi), n)
 
 
+def check_frequencies(sys, omega):
+    """Raise SingularFrequencyError if a pole of the model lies on s = j omega for some omega."""
+    if not sys.nstates or np.size(omega) == 0:
+        return
+    poles = np.linalg.eigvals(np.asarray(sys.A))
+    axis = poles[np.abs(poles.real) <= POLE_TOL * np.maximum(1.0, np.abs(poles))]
+    for w in np.atleast_1d(omega):
+        hit = axis[np.abs(axis.imag - w) <= POLE_TOL * max(1.0, abs(w))]
+        if hit.size:
+            what = "an integrator (a pole at s = 0)" if w == 0 else f"an undamped pole at s = {hit[0].imag:+.6g}j"
+            raise SingularFrequencyError(
+                f"G(j omega) is infinite at omega = {w:g} rad/s: the model has {what}; evaluate at a "
+                "nearby frequency, or use dc_gain() (None for integrating plants)", omega=float(w))
+
+
 def frequency_response(system, omega):
     """G(j omega) as an array (n_omega, n_outputs, n_inputs), evaluated at s = j omega.
 
     (The original toolbox evaluated at real s = omega; this is the corrected form.)
+
+    Raises
+    ------
+    SingularFrequencyError
+        A pole lies on the imaginary axis at one of the frequencies (e.g.
+        omega = 0 with integrators).
     """
     sys = as_statespace(system)
     omega = np.asarray(omega, dtype=float)
+    check_frequencies(sys, omega)
     A, B, C, D = (np.asarray(m, dtype=complex) for m in (sys.A, sys.B, sys.C, sys.D))
     n = A.shape[0]
     eye = np.eye(n)
     out = np.empty((omega.size, C.shape[0], B.shape[1]), dtype=complex)
     for k, w in enumerate(omega):
-        out[k] = C @ np.linalg.solve(1j * w * eye - A, B) + D if n else D
+        if not n:
+            out[k] = D
+            continue
+        try:
+            out[k] = C @ np.linalg.solve(1j * w * eye - A, B) + D
+        except np.linalg.LinAlgError:
+            raise SingularFrequencyError(f"G(j omega) is singular at omega = {w:g} rad/s (a pole on the "
+                                         "imaginary axis)", omega=float(w)) from None
+    return out
+
+
+def evaluate(system, s):
+    """G(s) at complex points s (array (n_s, ny, nu)); s must not be a pole."""
+    sys = as_statespace(system)
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    A, B, C, D = (np.asarray(m, dtype=complex) for m in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    out = np.empty((s.size, C.shape[0], B.shape[1]), dtype=complex)
+    for k, z in enumerate(s):
+        out[k] = C @ np.linalg.solve(z * np.eye(n) - A, B) + D if n else D
     return out
 
 

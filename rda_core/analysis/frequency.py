@@ -9,9 +9,14 @@ G(j omega), not of the state matrix A.
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from rda_core.analysis._common import as_statespace, default_omega, frequency_response
+from rda_core.analysis.rank import normal_rank
 from rda_core.errors import ConfigurationError
+
+#: Relative tolerance of the bandwidth crossing found by root finding (on log omega).
+BANDWIDTH_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -58,20 +63,46 @@ class ConditionNumber:
 
     ``dc`` is None when the DC gain is infinite (integrators); then
     ``low_frequency`` (the value at the lowest grid frequency) stands in.
+    When G(s) is rank deficient (normal rank below min(ny, nu)) ``gamma`` is
+    infinite at every frequency; ``reduced`` then holds sigma_max / sigma_r
+    (r = normal rank), the condition number on the reduced input space (the
+    orthogonal complement of the input combinations without effect), and
+    ``explanation`` says which inputs/outputs are dependent.
     """
 
     omega: np.ndarray
     gamma: np.ndarray
     dc: float | None
     low_frequency: float
+    rank_deficient: bool = False
+    reduced: np.ndarray | None = None
+    explanation: str = ""
 
 
-def condition_number(system, omega=None):
-    """Condition number of G(j omega) over frequency and at DC."""
-    sv = singular_values(system, omega)
+def condition_number(system, omega=None, nrank=None):
+    """Condition number of G(j omega) over frequency and at DC.
+
+    Parameters
+    ----------
+    system : StateSpace or Linearization
+    omega : array_like, optional  [rad/s]
+    nrank : NormalRank, optional
+        From :func:`rda_core.analysis.rank.normal_rank` (computed if omitted).
+    """
+    sys = as_statespace(system)
+    sv = singular_values(sys, omega)
+    nrank = normal_rank(sys) if nrank is None else nrank
+    G0 = dc_gain(sys)
+    if not nrank.full:
+        r = max(nrank.rank, 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            reduced = sv.sigma[:, 0] / sv.sigma[:, r - 1] if nrank.rank else np.full(sv.omega.size, np.nan)
+        inf = np.full(sv.omega.size, np.inf)
+        return ConditionNumber(omega=sv.omega, gamma=inf, dc=None if G0 is None else float("inf"),
+                               low_frequency=float("inf"), rank_deficient=True, reduced=reduced,
+                               explanation=nrank.explanation)
     with np.errstate(divide="ignore"):
         gamma = sv.sigma[:, 0] / sv.sigma[:, -1]
-    G0 = dc_gain(system)
     dc = None
     if G0 is not None:
         s0 = np.linalg.svd(G0, compute_uv=False)
@@ -89,23 +120,38 @@ BANDWIDTH_DEFINITIONS = {
 
 @dataclass(frozen=True)
 class Bandwidth:
-    """A MIMO bandwidth [rad/s] and the definition it follows (None: not reached on the grid)."""
+    """A MIMO bandwidth [rad/s] and the definition it follows (None: not reached on the grid).
+
+    ``omega_b`` is the exact crossing (root of sigma(G(j omega)) = level found
+    by :func:`scipy.optimize.brentq` between the grid points that bracket it),
+    not a grid interpolation.  ``sigma_index`` is the singular value used
+    (the last one, sigma_min, unless G(s) is rank deficient: then sigma_r,
+    r = normal rank, since sigma_min is 0 at every frequency).
+    """
 
     omega_b: float | None
     definition: str
     kind: str
+    level: float | None = None
+    sigma_index: int = -1
 
 
-def bandwidth(system, omega=None, kind=None):
-    """MIMO bandwidth from the singular values.
+def _sigma(sys, w, idx):
+    return np.linalg.svd(frequency_response(sys, [w])[0], compute_uv=False)[idx]
+
+
+def bandwidth(system, omega=None, kind=None, nrank=None):
+    """MIMO bandwidth from the singular values, the crossing found by root finding.
 
     Parameters
     ----------
     system : StateSpace or Linearization
     omega : array_like, optional
+        Grid used to bracket the first crossing [rad/s].
     kind : {"sigma_min_3db", "crossover"}, optional
         Default: ``"crossover"`` when the DC gain is infinite (integrators),
         else ``"sigma_min_3db"``.  See :data:`BANDWIDTH_DEFINITIONS`.
+    nrank : NormalRank, optional
 
     Returns
     -------
@@ -116,8 +162,14 @@ def bandwidth(system, omega=None, kind=None):
         kind = "crossover" if dc_gain(sys) is None else "sigma_min_3db"
     if kind not in BANDWIDTH_DEFINITIONS:
         raise ConfigurationError(f"bandwidth kind must be one of {list(BANDWIDTH_DEFINITIONS)}, got {kind!r}")
+    nrank = normal_rank(sys) if nrank is None else nrank
+    idx = -1 if nrank.full else max(nrank.rank, 1) - 1
+    definition = BANDWIDTH_DEFINITIONS[kind]
+    if not nrank.full:
+        definition += (f" (G(s) has normal rank {nrank.rank}: sigma_{nrank.rank}, the smallest singular value "
+                       "that is not identically 0, is used)")
     sv = singular_values(sys, omega)
-    smin = sv.sigma[:, -1]
+    smin = sv.sigma[:, idx]
     if kind == "crossover":
         level = 1.0
         for _ in range(6):  # integrators: extend the grid downwards until sigma_min starts above 0 dB
@@ -126,20 +178,19 @@ def bandwidth(system, omega=None, kind=None):
             lower = np.logspace(np.log10(sv.omega[0]) - 1, np.log10(sv.omega[0]), 20, endpoint=False)
             ext = singular_values(sys, lower)
             sv = SingularValues(np.concatenate([lower, sv.omega]), np.vstack([ext.sigma, sv.sigma]))
-            smin = sv.sigma[:, -1]
+            smin = sv.sigma[:, idx]
     else:
         G0 = dc_gain(sys)
-        ref = np.linalg.svd(G0, compute_uv=False)[-1] if G0 is not None else smin[0]
+        ref = np.linalg.svd(G0, compute_uv=False)[idx] if G0 is not None else smin[0]
         level = ref / np.sqrt(2.0)
     below = np.nonzero(smin < level)[0]
-    if below.size == 0 or below[0] == 0:
-        return Bandwidth(None, BANDWIDTH_DEFINITIONS[kind], kind)
+    if below.size == 0 or below[0] == 0 or not level > 0:
+        return Bandwidth(None, definition, kind, level, idx)
     k = below[0]
-    # interpolate the crossing on the log-log grid
-    w0, w1 = np.log(sv.omega[k - 1]), np.log(sv.omega[k])
-    s0, s1 = np.log(smin[k - 1]), np.log(smin[k])
-    frac = (np.log(level) - s0) / (s1 - s0)
-    return Bandwidth(float(np.exp(w0 + frac * (w1 - w0))), BANDWIDTH_DEFINITIONS[kind], kind)
+    lo, hi = np.log(sv.omega[k - 1]), np.log(sv.omega[k])
+    g = lambda lw: np.log(_sigma(sys, np.exp(lw), idx)) - np.log(level)  # noqa: E731
+    root = brentq(g, lo, hi, xtol=1e-14, rtol=BANDWIDTH_RTOL, maxiter=200)
+    return Bandwidth(float(np.exp(root)), definition, kind, float(level), idx)
 
 
 def rga(system, omega=None):
@@ -150,8 +201,13 @@ def rga(system, omega=None):
     omega : ndarray (n,)
     Lambda : ndarray (n, ny, nu) complex
         For a square G the rows and columns each sum to 1.
+
+    Raises
+    ------
+    SingularFrequencyError
+        An omega at a pole on the imaginary axis (omega = 0 with integrators).
     """
     sys = as_statespace(system)
     omega = default_omega(sys) if omega is None else np.asarray(omega, dtype=float)
     G = frequency_response(sys, omega)
-    return omega, G * np.transpose(np.linalg.pinv(G), (0, 2, 1))
+    return omega, G * np.transpose(np.linalg.pinv(G, rcond=1e-12), (0, 2, 1))

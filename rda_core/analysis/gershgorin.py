@@ -8,6 +8,12 @@ loop transfer Q = G K, bands that all exclude -1 make I + Q diagonally dominant
 and closed-loop stability follows from the bands' encirclements of -1.
 Dominance of a plant G itself is judged by radius / |g_ii| < 1 (bands that
 exclude the origin).
+
+Verdicts use the ratio with a stated tolerance, :data:`DOMINANCE_TOL`: a loop is
+*dominant* when its worst ratio is below ``1 - DOMINANCE_TOL``, *not dominant*
+above ``1 + DOMINANCE_TOL`` and *on the boundary* in between (a disc that
+passes through the origin, e.g. when an inclined thruster moves two DOFs
+equally and the ratio is 1 up to round-off), so round-off never decides.
 """
 
 from dataclasses import dataclass
@@ -16,6 +22,19 @@ import numpy as np
 
 from rda_core.analysis._common import as_statespace, default_omega, frequency_response
 from rda_core.errors import ConfigurationError
+
+#: Relative tolerance on the dominance ratio radius / |g_ii| (and on |g_ii + 1| vs the radius).
+DOMINANCE_TOL = 1e-9
+VERDICTS = ("dominant", "on the boundary", "not dominant")
+
+
+def verdict(ratio, tol=DOMINANCE_TOL):
+    """"dominant", "on the boundary" or "not dominant" for a worst ratio radius / |g_ii|."""
+    if ratio < 1 - tol:
+        return "dominant"
+    if ratio <= 1 + tol:
+        return "on the boundary"
+    return "not dominant"
 
 
 @dataclass(frozen=True)
@@ -27,9 +46,13 @@ class GershgorinBand:
     loop : str  "output <- input"
     centres : ndarray (n,) complex  g_ii(j omega)
     row_radius, column_radius : ndarray (n,)
-    row_dominant, column_dominant : bool  radius < |g_ii| at every omega
-    excludes_minus_one : bool  |g_ii + 1| > min(row, column radius) at every omega
+    row_dominant, column_dominant : bool  radius / |g_ii| < 1 - DOMINANCE_TOL at every omega
+    excludes_minus_one : bool  |g_ii + 1| > (1 + DOMINANCE_TOL) min(row, column radius) at every omega
     worst_ratio : float  max over omega of min(row, col radius) / |g_ii|
+    worst_row_ratio, worst_column_ratio : float
+    row_verdict, column_verdict, verdict : str  "dominant", "on the boundary" or "not dominant"
+        (``verdict`` for the smaller of the two discs, as ``worst_ratio``)
+    tol : float  DOMINANCE_TOL used
     """
 
     loop: str
@@ -40,10 +63,23 @@ class GershgorinBand:
     column_dominant: bool
     excludes_minus_one: bool
     worst_ratio: float
+    worst_row_ratio: float = float("nan")
+    worst_column_ratio: float = float("nan")
+    row_verdict: str = ""
+    column_verdict: str = ""
+    verdict: str = ""
+    tol: float = DOMINANCE_TOL
 
 
-def gershgorin_bands(system, omega=None):
+def gershgorin_bands(system, omega=None, tol=DOMINANCE_TOL):
     """Row and column Gershgorin bands of a square system's Nyquist array.
+
+    Parameters
+    ----------
+    system : StateSpace or Linearization (square)
+    omega : array_like, optional  [rad/s]
+    tol : float
+        Relative tolerance of the dominance verdicts (:data:`DOMINANCE_TOL`).
 
     Returns
     -------
@@ -64,14 +100,18 @@ def gershgorin_bands(system, omega=None):
     for i in range(G.shape[1]):
         radius = np.minimum(row[:, i], col[:, i])
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(dmag[:, i] > 0, radius / dmag[:, i], np.inf)
+            zero = dmag[:, i] == 0
+            rr = np.where(zero, np.where(row[:, i] > 0, np.inf, 1.0), row[:, i] / dmag[:, i])
+            cr = np.where(zero, np.where(col[:, i] > 0, np.inf, 1.0), col[:, i] / dmag[:, i])
+        ratio = np.minimum(rr, cr)
+        wr, wc, w = float(np.max(rr)), float(np.max(cr)), float(np.max(ratio))
         bands.append(GershgorinBand(
             loop=f"{sys.output_labels[i]} <- {sys.input_labels[i]}", centres=diag[:, i],
             row_radius=row[:, i], column_radius=col[:, i],
-            row_dominant=bool(np.all(row[:, i] < dmag[:, i])),
-            column_dominant=bool(np.all(col[:, i] < dmag[:, i])),
-            excludes_minus_one=bool(np.all(np.abs(diag[:, i] + 1) > radius)),
-            worst_ratio=float(np.max(ratio))))
+            row_dominant=verdict(wr, tol) == "dominant", column_dominant=verdict(wc, tol) == "dominant",
+            excludes_minus_one=bool(np.all(np.abs(diag[:, i] + 1) > (1 + tol) * radius)),
+            worst_ratio=w, worst_row_ratio=wr, worst_column_ratio=wc, row_verdict=verdict(wr, tol),
+            column_verdict=verdict(wc, tol), verdict=verdict(w, tol), tol=tol))
     return omega, bands
 
 

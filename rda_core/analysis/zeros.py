@@ -6,6 +6,8 @@ import control as ct
 import numpy as np
 
 from rda_core.analysis._common import as_statespace
+from rda_core.analysis.rank import normal_rank, reduced_system
+from rda_core.analysis.structure import STAIRCASE_TOL
 
 
 @dataclass(frozen=True)
@@ -24,12 +26,21 @@ class Zeros:
         uncontrollable/unobservable modes a non-minimal model hides.
     minimal_order : int
         Order of the minimal realisation.
+    rank_deficient : bool
+        G(s) has normal rank below min(ny, nu): the system matrix of the full
+        model loses rank at every s, so it has no well-defined zeros; the
+        zeros above are then those of the reduced model (the inputs that act,
+        the independent outputs; :func:`rda_core.analysis.rank.reduced_system`).
+    note : str
+        What the zeros are (empty for a full-rank model).
     """
 
     transmission: np.ndarray
     invariant: np.ndarray
     decoupling: np.ndarray
     minimal_order: int
+    rank_deficient: bool = False
+    note: str = ""
 
 
 def _remove_matches(values, remove, tol):
@@ -43,24 +54,37 @@ def _remove_matches(values, remove, tol):
     return np.array(left, dtype=complex)
 
 
-def transmission_zeros(system, tol=1e-6):
+def transmission_zeros(system, tol=STAIRCASE_TOL, nrank=None):
     """Transmission zeros (minimal realisation) and decoupling zeros.
 
     Parameters
     ----------
     system : StateSpace or Linearization
     tol : float
-        Relative tolerance for the minimal realisation and for matching zeros.
+        Relative rank tolerance of the minimal realisation (the staircase
+        tolerance of :mod:`rda_core.analysis.structure`, so the minimal order
+        agrees with the controllable/observable ranks).
+    nrank : NormalRank, optional
+        Normal rank of G(s) (computed if omitted).
 
     Returns
     -------
     Zeros
     """
-    sys = as_statespace(system)
+    full_sys = as_statespace(system)
+    nrank = normal_rank(full_sys) if nrank is None else nrank
+    minimal_order = int(ct.minreal(full_sys, tol=tol, verbose=False).nstates) if full_sys.nstates else 0
+    sys, note = full_sys, ""
+    if not nrank.full:
+        sys = reduced_system(full_sys, nrank)
+        note = (f"G(s) is rank deficient (normal rank {nrank.rank} < {min(full_sys.noutputs, full_sys.ninputs)}): "
+                f"{'; '.join(d.text for d in nrank.input_dependencies + nrank.output_dependencies) or 'dependent'}"
+                f". The full model has no well-defined zeros; these are the zeros of the reduced model with "
+                f"{sys.ninputs} input and {sys.noutputs} output combinations.")
     invariant = np.sort_complex(np.asarray(sys.zeros(), dtype=complex))
-    minimal = ct.minreal(sys, tol=tol, verbose=False)
+    minimal = ct.minreal(sys, tol=tol, verbose=False) if sys.nstates else sys
     transmission = np.sort_complex(np.asarray(minimal.zeros(), dtype=complex)) if minimal.nstates else \
         np.array([], dtype=complex)
     decoupling = np.sort_complex(_remove_matches(invariant, transmission, 1e-4))
     return Zeros(transmission=transmission, invariant=invariant, decoupling=decoupling,
-                 minimal_order=int(minimal.nstates))
+                 minimal_order=minimal_order, rank_deficient=not nrank.full, note=note)
