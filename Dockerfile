@@ -9,6 +9,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
     PYTHONPATH=/app \
+    RDA_CACHE_DIR=/tmp/rda-kernels \
+    NUMBA_CACHE_DIR=/tmp/numba-cache \
     BOKEH_ALLOW_WS_ORIGIN=localhost:5006,127.0.0.1:5006
 
 WORKDIR /app
@@ -34,5 +36,6 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
 # the flag below): set it to the address students type, e.g.
 # -e BOKEH_ALLOW_WS_ORIGIN=192.168.1.10:5006
 CMD ["panel", "serve", "rda_app/app.py", "--static-dirs", "rda-static=static", \
+     "--websocket-max-message-size", "2097152", \
      "--address", "0.0.0.0", "--port", "5006", "--liveness", \
      "--allow-websocket-origin", "localhost:5006"]

@@ -5,14 +5,17 @@ Notation follows Fossen (2021) and the RDA paper, eq. (3)-(5):
 ``nu = [u, v, w, p, q, r]`` in the body frame (m/s, rad/s).
 
 The paper's eq. (4) misprints J1[1, 2]; here it is the orthonormal
-``-c(psi) s(phi) + s(theta) s(psi) c(phi)`` (see NOTES.md, errata).
+``-c(psi) s(phi) + s(theta) s(psi) c(phi)`` (Fossen 2021, eq. 2.18).  The
+matrices are evaluated from the laws of :mod:`rda_core.laws.kinematics`
+(their one definition); these functions add the numpy interface and the
+:class:`SingularityError` at the Euler singularity.
 """
 
 import math
 
 import numpy as np
 
-from rda_core.errors import SingularityError
+from rda_core.errors import ConfigurationError, SingularityError
 
 #: |cos(theta)| below this is treated as the Euler singularity
 #: (theta within about 0.057 deg of +-90 deg): T(theta) would amplify
@@ -66,14 +69,8 @@ def Rzyx(phi, theta, psi):
     ndarray, shape (3, 3)
         Orthonormal, det = +1.  ``v_ned = Rzyx(...) @ v_body``.
     """
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
-        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
-        [-sth, cth * sphi, cth * cphi],
-    ])
+    from rda_core.laws.kinematics import rotation
+    return np.array(rotation(float(phi), float(theta), float(psi))).reshape(3, 3)
 
 
 def _check_theta(theta):
@@ -103,14 +100,9 @@ def Tzyx(phi, theta):
     SingularityError
         If ``|cos(theta)| < COS_THETA_MIN``.
     """
-    cth = _check_theta(theta)
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    tth = math.sin(theta) / cth
-    return np.array([
-        [1.0, sphi * tth, cphi * tth],
-        [0.0, cphi, -sphi],
-        [0.0, sphi / cth, cphi / cth],
-    ])
+    from rda_core.laws.kinematics import attitude_transform
+    _check_theta(theta)
+    return np.array(attitude_transform(float(phi), float(theta))).reshape(3, 3)
 
 
 def J(eta):
@@ -160,31 +152,23 @@ def quat_to_euler(q):
     At theta = +-90 deg roll and yaw are not separable; the returned pair then
     is one valid choice (theta exact), with no exception raised.
     """
-    qn = quat_normalize(q)
-    R = Rquat(qn)
-    theta = -math.asin(max(-1.0, min(1.0, R[2, 0])))
-    phi = math.atan2(R[2, 1], R[2, 2])
-    psi = math.atan2(R[1, 0], R[0, 0])
-    return phi, theta, psi
+    from rda_core.laws.kinematics import quaternion_to_euler
+    return quaternion_to_euler(quat_normalize(q))
 
 
 def quat_normalize(q):
-    """Return ``q / |q|``; raise ValueError for a zero quaternion."""
+    """Return ``q / |q|``; raise :class:`ConfigurationError` for a zero quaternion."""
     q = np.asarray(q, dtype=float)
     n = math.sqrt(float(q @ q))
     if n == 0.0 or not math.isfinite(n):
-        raise ValueError(f"quaternion {q} cannot be normalised (norm {n})")
+        raise ConfigurationError(f"quaternion {q} cannot be normalised (norm {n})")
     return q / n
 
 
 def Rquat(q):
     """Rotation matrix body->NED of a unit quaternion ``[eta, eps1, eps2, eps3]``."""
-    e0, e1, e2, e3 = (float(v) for v in q)
-    return np.array([
-        [1 - 2 * (e2 * e2 + e3 * e3), 2 * (e1 * e2 - e3 * e0), 2 * (e1 * e3 + e2 * e0)],
-        [2 * (e1 * e2 + e3 * e0), 1 - 2 * (e1 * e1 + e3 * e3), 2 * (e2 * e3 - e1 * e0)],
-        [2 * (e1 * e3 - e2 * e0), 2 * (e2 * e3 + e1 * e0), 1 - 2 * (e1 * e1 + e2 * e2)],
-    ])
+    from rda_core.laws.kinematics import quaternion_rotation
+    return np.array(quaternion_rotation(np.ascontiguousarray(q, dtype=float))).reshape(3, 3)
 
 
 def Tquat(q):
@@ -209,34 +193,8 @@ def quat_dot(q, omega, gain=0.0):
         Normalisation feedback ``gain * (1 - q'q) q`` [1/s] that pulls a
         numerically drifting quaternion back to unit norm (0 disables it).
     """
-    q = np.asarray(q, dtype=float)
-    return Tquat(q) @ np.asarray(omega, dtype=float) + gain * (1.0 - float(q @ q)) * q
-
-
-def eta_dot_list(eta, nu):
-    """``J(eta) @ nu`` on plain sequences of floats, returning a list.
-
-    The scalar fast path used inside right-hand sides (no numpy calls).
-
-    Raises
-    ------
-    SingularityError
-        At theta = +-90 deg.
-    """
-    phi, theta, psi = eta[3], eta[4], eta[5]
-    u, v, w, p, q, r = nu
-    cth = math.cos(theta)
-    if -COS_THETA_MIN < cth < COS_THETA_MIN:
-        _check_theta(theta)
-    sth = math.sin(theta)
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
-    qr = sphi * q + cphi * r
-    return [
-        cpsi * cth * u + (-spsi * cphi + cpsi * sth * sphi) * v + (spsi * sphi + cpsi * cphi * sth) * w,
-        spsi * cth * u + (cpsi * cphi + sphi * sth * spsi) * v + (-cpsi * sphi + sth * spsi * cphi) * w,
-        -sth * u + cth * sphi * v + cth * cphi * w,
-        p + qr * sth / cth,
-        cphi * q - sphi * r,
-        qr / cth,
-    ]
+    from rda_core.laws.kinematics import quaternion_dot
+    out = np.empty(4)
+    w = np.asarray(omega, dtype=float)
+    quaternion_dot(np.ascontiguousarray(q, dtype=float), float(w[0]), float(w[1]), float(w[2]), float(gain), out)
+    return out

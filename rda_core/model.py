@@ -1,90 +1,48 @@
-"""The model protocol and plant composition.
+"""The block protocol and plant composition.
 
-The protocol
-------------
-Everything that simulation, linearisation and analysis accept is a *model*:
-an object with
+The block protocol
+------------------
+Vehicles, actuator blocks (thrusters) and bound controllers are *blocks*.
+Each declares
 
-``state_names`` : tuple of str
-    e.g. ``u v w p q r x y z phi theta psi`` for 6-DOF vehicles (velocities
-    first), then actuator states, then controller states.
-``state_units`` : tuple of str
-``input_names``, ``input_units`` : tuple of str
-``input_limits`` : ndarray (n_inputs, 2)   [lower, upper] per input
-``default_state()`` : ndarray (n_states,)
-``derivative(t, x, u)`` : ndarray (n_states,)
-    Pure function of its arguments: a model never stores a state.
+``law`` : str
+    ``"module:function"`` of its law in :mod:`rda_core.laws`, the one
+    definition of its dynamics, with the signature
+    ``law(t, x, u, xv, p, dx, y)`` (see :mod:`rda_core.laws`).
+``parameters()`` : ndarray
+    Its parameter vector ``p`` (flat float64; layout documented with the law).
+``state_names``, ``state_units``, ``default_atol`` : tuples, one per state.
+``input_names``, ``input_units`` : the input signal ``u``.
+``output_names``, ``output_units`` : the output signal ``y``.
 
-Optional, used when present:
+and, by role:
 
-``default_atol`` : tuple of float, one absolute tolerance per state.
-``rhs_kernel(current=None)`` : a scalar function ``f(x, u) -> list`` on plain
-    lists of floats (the fast path; :meth:`derivative` is the reference).
-``current`` support: ``derivative(t, x, u, current=...)``.
-``T`` : ndarray (6, n_inputs) for vehicles whose inputs are thruster forces.
-``actuated_dofs`` : tuple of body DOF names the inputs act on.
-
-Blocks
-------
-A :class:`Plant` composes a vehicle with an *actuator block* (from command to
-the vehicle's inputs, e.g. thruster dynamics) and a *controller block* (from
-set point and measured states to commands, allocation included).  A block
-declares ``state_names``, ``state_units``, ``default_atol`` and
-``initial_state()``, and builds a scalar kernel:
-
-* actuator: ``actuators.kernel() -> step(xa, cmd) -> (xa_dot, out)`` where
-  ``out`` are the vehicle inputs (e.g. forces [N]); it also declares
-  ``input_names``, ``input_units`` and ``input_limits`` (the commands).
-* controller: ``controller.bind(vehicle, actuators)`` returns a
-  :class:`BoundController` whose ``kernel()`` gives
-  ``step(t, xv, xc, setpoint) -> (xc_dot, cmd)``.
+* vehicle: ``default_state()``, ``input_limits`` (n_in, 2),
+  ``disturbance_port`` (True when 6 external body forces [N, N m] follow its
+  inputs), optionally ``default_actuators()``, ``actuated_dofs``, ``T``;
+  ``parameters(current=None)`` takes the ocean current.
+* actuators: ``initial_state()``, ``input_limits`` (the commands),
+  optionally ``stiff_rates`` (the diagonal linear part of its dynamics
+  [1/s], integrated exactly by the batched integrator).
+* controller: ``bind(vehicle, actuators)`` returns the bound block, with
+  ``initial_state()`` and ``setpoint_names``/``setpoint_units`` (its input).
 
 Block states are ODE states of the plant, never attributes, because adaptive
-solvers evaluate trial points and reject steps.  Quantities that are not
-states (commands, forces, tau) are recomputed from accepted states by
+solvers evaluate trial points and reject steps.  Signals that are not states
+(commands, forces, tau) are recomputed from accepted states by
 :meth:`Plant.outputs`.
+
+Both evaluators of a plant come from :mod:`rda_core.jit`: the single-state
+kernel (:meth:`Plant.kernel`) and the batched kernel
+(:meth:`Plant.batch_kernel`, and :func:`rda_core.batch.simulate_batch`).
 """
 
 import numpy as np
 
+from rda_core import jit
 from rda_core.errors import ConfigurationError
 
-
-def scalar_kernel(model, current=None):
-    """The fast ``f(t, x, u) -> list`` of a model: its ``rhs_kernel`` or a wrapper of ``derivative``."""
-    if hasattr(model, "rhs_kernel"):
-        k = model.rhs_kernel(current)
-        return lambda t, x, u: k(x, u)
-    extra = {} if current is None else {"current": current}
-
-    def wrapped(t, x, u):
-        return model.derivative(t, np.asarray(x), np.asarray(u), **extra).tolist()
-    return wrapped
-
-
-def disturbed_kernel(vehicle, disturbance, current=None):
-    """``f(t, x, u)`` of a matrix vehicle with an external generalised force added to T u.
-
-    Parameters
-    ----------
-    vehicle : MatrixVehicle (needs ``T`` and ``nu_dot_kernel``)
-    disturbance : callable
-        ``disturbance(t, eta, nu) -> (6,)`` body-frame force and moment [N, N m]
-        (e.g. a tether, :meth:`rda_core.design.FittedTetherForce.disturbance`).
-    """
-    if not (hasattr(vehicle, "nu_dot_kernel") and hasattr(vehicle, "T")):
-        raise ConfigurationError(
-            f"a disturbance force needs a 6-DOF matrix vehicle; {getattr(vehicle, 'name', vehicle)!r} has none")
-    from rda_core.kinematics import eta_dot_list
-    nu_dot = vehicle.nu_dot_kernel(current)
-    T = np.asarray(vehicle.T).tolist()
-
-    def f(t, x, u):
-        eta, nu = x[6:12], x[0:6]
-        d = np.asarray(disturbance(t, np.array(eta), np.array(nu)), dtype=float).tolist()
-        tau = [sum(a * b for a, b in zip(row, u)) + di for row, di in zip(T, d)]
-        return nu_dot(eta, nu, tau) + eta_dot_list(eta, nu)
-    return f
+_EMPTY = np.zeros(0)
 
 
 class Plant:
@@ -92,72 +50,73 @@ class Plant:
 
     Parameters
     ----------
-    vehicle : model
-        Any model of the protocol.
+    vehicle : vehicle block
     actuators : actuator block, optional
         Dynamics from commands to the vehicle's inputs.  ``None``: the
         commands are the vehicle's inputs directly.
-    controller : controller block, optional
-        With a controller the plant's input is the set point
-        (``setpoint_names`` of the controller); without one it is the
-        commands.
+    controller : controller, optional
+        Bound to the vehicle here.  With a controller the plant's input is
+        the set point (``setpoint_names`` of the controller); without one it
+        is the commands.
     current : Current, optional
-        Constant ocean current passed to the vehicle.
-    disturbance : callable, optional
-        External body-frame force ``disturbance(t, eta, nu) -> (6,)`` [N, N m]
-        added to the thrusters' tau (matrix vehicles; see :func:`disturbed_kernel`).
+        Constant ocean current, passed to the vehicle's parameters.
+    external_force : bool
+        The plant input ends with 6 external body forces [N, N m] (a
+        disturbance evaluated by the caller, e.g. a tether); needs a vehicle
+        with a disturbance port.
 
     Notes
     -----
     State vector: ``[vehicle states, actuator states, controller states]``.
     """
 
-    def __init__(self, vehicle, actuators=None, controller=None, current=None, disturbance=None):
+    def __init__(self, vehicle, actuators=None, controller=None, current=None, external_force=False):
         self.vehicle = vehicle
         self.actuators = actuators
         self.current = current
-        self.disturbance = disturbance
-        if disturbance is not None:
-            if not callable(disturbance):
-                raise ConfigurationError("disturbance must be a callable (t, eta, nu) -> 6 forces/moments")
-            disturbed_kernel(vehicle, disturbance, current)  # checks the vehicle supports it
-        self.controller = controller.bind(vehicle, actuators) if controller is not None else None
-        nv = len(vehicle.state_names)
-        na = len(actuators.state_names) if actuators is not None else 0
-        nc = len(self.controller.state_names) if self.controller is not None else 0
-        self._slices = (slice(0, nv), slice(nv, nv + na), slice(nv + na, nv + na + nc))
+        self.external_force = bool(external_force)
+        if self.external_force and not getattr(vehicle, "disturbance_port", False):
+            raise ConfigurationError(
+                f"an external force needs a 6-DOF matrix vehicle; {getattr(vehicle, 'name', vehicle)!r} has no "
+                "force input")
         if actuators is not None and len(actuators.output_names) != len(vehicle.input_names):
             raise ConfigurationError(
                 f"actuators produce {len(actuators.output_names)} outputs but the vehicle "
                 f"{getattr(vehicle, 'name', '')!r} takes {len(vehicle.input_names)} inputs")
+        self.controller = controller.bind(vehicle, actuators) if controller is not None else None
+        n_cmd = len(self.command_source.input_names)
+        if self.controller is not None and len(self.controller.output_names) != n_cmd:
+            raise ConfigurationError(f"the controller gives {len(self.controller.output_names)} commands, "
+                                     f"the plant takes {n_cmd}")
+        self.wiring = jit.Wiring(
+            vehicle=vehicle.law, nv=len(vehicle.state_names), n_in=len(vehicle.input_names),
+            ny=len(vehicle.output_names), port=bool(getattr(vehicle, "disturbance_port", False)),
+            actuators=actuators.law if actuators is not None else None,
+            na=len(actuators.state_names) if actuators is not None else 0,
+            controller=self.controller.law if self.controller is not None else None,
+            nc=len(self.controller.state_names) if self.controller is not None else 0,
+            n_sp=len(self.controller.setpoint_names) if self.controller is not None else 0,
+            n_cmd=n_cmd, external=self.external_force)
+        w = self.wiring
+        self.slices = (slice(0, w.nv), slice(w.nv, w.nv + w.na), slice(w.nv + w.na, w.n_states))
 
     # ------------------------------------------------------------------ protocol
     @property
+    def blocks(self):
+        """The blocks in state order: vehicle, actuators, controller (those present)."""
+        return tuple(b for b in (self.vehicle, self.actuators, self.controller) if b is not None)
+
+    @property
     def state_names(self):
-        names = tuple(self.vehicle.state_names)
-        if self.actuators is not None:
-            names += tuple(self.actuators.state_names)
-        if self.controller is not None:
-            names += tuple(self.controller.state_names)
-        return names
+        return tuple(n for b in self.blocks for n in b.state_names)
 
     @property
     def state_units(self):
-        units = tuple(self.vehicle.state_units)
-        if self.actuators is not None:
-            units += tuple(self.actuators.state_units)
-        if self.controller is not None:
-            units += tuple(self.controller.state_units)
-        return units
+        return tuple(u for b in self.blocks for u in b.state_units)
 
     @property
     def default_atol(self):
-        parts = [getattr(self.vehicle, "default_atol", (1e-6,) * len(self.vehicle.state_names))]
-        if self.actuators is not None:
-            parts.append(self.actuators.default_atol)
-        if self.controller is not None:
-            parts.append(self.controller.default_atol)
-        return tuple(a for part in parts for a in part)
+        return tuple(a for b in self.blocks for a in b.default_atol)
 
     @property
     def command_source(self):
@@ -166,64 +125,86 @@ class Plant:
 
     @property
     def input_names(self):
-        if self.controller is not None:
-            return self.controller.setpoint_names
-        return tuple(self.command_source.input_names)
+        base = self.controller.setpoint_names if self.controller is not None else \
+            tuple(self.command_source.input_names)
+        return base + (("X_ext", "Y_ext", "Z_ext", "K_ext", "M_ext", "N_ext") if self.external_force else ())
 
     @property
     def input_units(self):
-        if self.controller is not None:
-            return self.controller.setpoint_units
-        return tuple(self.command_source.input_units)
+        base = self.controller.setpoint_units if self.controller is not None else \
+            tuple(self.command_source.input_units)
+        return base + (("N",) * 3 + ("N m",) * 3 if self.external_force else ())
 
     @property
     def input_limits(self):
-        if self.controller is not None:
-            return np.array([[-np.inf, np.inf]] * len(self.controller.setpoint_names))
-        return np.asarray(self.command_source.input_limits)
+        if self.controller is not None or self.external_force:
+            lim = np.full((len(self.input_names), 2), [-np.inf, np.inf])
+            if self.controller is None:
+                lim[:-6] = self.command_source.input_limits
+            return lim
+        return np.asarray(self.command_source.input_limits, dtype=float)
+
+    @property
+    def stiff_rates(self):
+        """Diagonal linear rates [1/s] of every state (zero where a block declares none)."""
+        parts = []
+        for b in self.blocks:
+            rates = getattr(b, "stiff_rates", None)
+            parts.append(np.zeros(len(b.state_names)) if rates is None else np.asarray(rates, dtype=float))
+        return np.concatenate(parts)
 
     def default_state(self):
         parts = [np.asarray(self.vehicle.default_state(), dtype=float)]
-        if self.actuators is not None:
-            parts.append(self.actuators.initial_state())
-        if self.controller is not None:
-            parts.append(self.controller.initial_state())
+        parts += [b.initial_state() for b in (self.actuators, self.controller) if b is not None]
         return np.concatenate(parts)
+
+    def parameters(self):
+        """The blocks' parameter vectors ``(pv, pa, pc)`` (empty for an absent block)."""
+        pv = self.vehicle.parameters(self.current) if self.current is not None else self.vehicle.parameters()
+        pa = self.actuators.parameters() if self.actuators is not None else _EMPTY
+        pc = self.controller.parameters() if self.controller is not None else _EMPTY
+        return pv, pa, pc
+
+    # ------------------------------------------------------------------ evaluators
+    def kernels(self):
+        """The compiled kernel module of this plant's structure (see :mod:`rda_core.jit`)."""
+        return jit.plant_kernels(self.wiring)
+
+    def kernel(self):
+        """Single-state right-hand side ``f(t, x, r) -> ndarray`` (x, r float64 arrays)."""
+        rhs = self.kernels().rhs
+        pv, pa, pc = self.parameters()
+        n, n_sig = self.wiring.n_states, self.wiring.n_sig
+        sig = np.empty(n_sig)
+
+        def f(t, x, r):
+            dx = np.empty(n)
+            rhs(t, x, r, pv, pa, pc, dx, sig)
+            return dx
+        return f
 
     def derivative(self, t, x, u):
         """Plant state derivative for input ``u`` (set point or commands)."""
-        return np.array(self.kernel()(float(t), np.asarray(x, dtype=float).tolist(),
-                                      np.asarray(u, dtype=float).tolist()))
+        return self.kernel()(float(t), np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(u, dtype=float))
 
-    # ------------------------------------------------------------------ fused kernel
-    def kernel(self):
-        """Fused scalar right-hand side ``f(t, x, u) -> list`` of the whole plant."""
-        veh = scalar_kernel(self.vehicle, self.current) if self.disturbance is None else \
-            disturbed_kernel(self.vehicle, self.disturbance, self.current)
-        sv, sa, sc = self._slices
-        act = self.actuators.kernel() if self.actuators is not None else None
-        ctl = self.controller.kernel() if self.controller is not None else None
-        nv0, nv1 = sv.start, sv.stop
-        na1, nc1 = sa.stop, sc.stop
+    def batch_kernel(self, parameters=None):
+        """Batched right-hand side ``f(t, X (N, n), R (N or 1, n_r)) -> DX (N, n)``.
 
-        if act is None and ctl is None:
-            def f(t, x, u):
-                return veh(t, x, u)
-        elif ctl is None:
-            def f(t, x, u):
-                xa_dot, forces = act(x[nv1:na1], u)
-                return veh(t, x[nv0:nv1], forces) + xa_dot
-        elif act is None:
-            def f(t, x, u):
-                xv = x[nv0:nv1]
-                xc_dot, cmd = ctl(t, xv, x[na1:nc1], u)
-                return veh(t, xv, cmd) + xc_dot
-        else:
-            def f(t, x, u):
-                xv = x[nv0:nv1]
-                xc_dot, cmd = ctl(t, xv, x[na1:nc1], u)
-                xa_dot, forces = act(x[nv1:na1], cmd)
-                return veh(t, xv, forces) + xa_dot + xc_dot
+        Parameters
+        ----------
+        parameters : tuple of ndarray, optional
+            ``(PV, PA, PC)``, each (N or 1, n_p): one parameter set per sample
+            (or one for all); default this plant's own.
+        """
+        rhs_batch = self.kernels().rhs_batch
+        PV, PA, PC = (np.atleast_2d(p) for p in (parameters or self.parameters()))
+
+        def f(t, X, R):
+            X = np.ascontiguousarray(X, dtype=float)
+            DX = np.empty_like(X)
+            SIG = np.empty((X.shape[0], self.wiring.n_sig))
+            rhs_batch(float(t), X, np.atleast_2d(np.asarray(R, dtype=float)), PV, PA, PC, DX, SIG)
+            return DX
         return f
 
     # ------------------------------------------------------------------ outputs
@@ -240,23 +221,20 @@ class Plant:
         -------
         dict
             ``"commands"`` (n, n_cmd) and ``"inputs"`` (n, n_vehicle_inputs),
-            the vehicle's inputs (forces); ``"tau"`` (n, 6) when the vehicle
-            has a thruster matrix ``T``.
+            the vehicle's inputs (forces); ``"tau"`` (n, 6) when the vehicle's
+            output is its generalised force.
         """
-        sv, sa, sc = self._slices
-        act = self.actuators.kernel() if self.actuators is not None else None
-        ctl = self.controller.kernel() if self.controller is not None else None
-        cmds, ins = [], []
-        for k in range(len(t)):
-            x = X[k].tolist()
-            u = U[k].tolist()
-            cmd = ctl(float(t[k]), x[sv], x[sc], u)[1] if ctl is not None else u
-            veh_in = act(x[sa], cmd)[1] if act is not None else cmd
-            cmds.append(cmd)
-            ins.append(veh_in)
-        out = {"commands": np.array(cmds, dtype=float).reshape(len(t), -1),
-               "inputs": np.array(ins, dtype=float).reshape(len(t), -1)}
-        T = getattr(self.vehicle, "T", None)
-        if T is not None:
-            out["tau"] = out["inputs"] @ np.asarray(T).T
+        t = np.ascontiguousarray(t, dtype=float)
+        X = np.ascontiguousarray(X, dtype=float).reshape(len(t), -1)
+        U = np.ascontiguousarray(U, dtype=float).reshape(len(t), -1)
+        SIG = np.empty((len(t), self.wiring.n_sig))
+        pv, pa, pc = self.parameters()
+        self.kernels().signals(t, X, U, pv, pa, pc, SIG)
+        s_cmd, s_in, s_y = self.wiring.slices()
+        out = {"commands": SIG[:, s_cmd], "inputs": SIG[:, s_in]}
+        if tuple(self.vehicle.output_names) == ("X", "Y", "Z", "K", "M", "N"):
+            out["tau"] = SIG[:, s_y]
         return out
+
+
+__all__ = ["Plant"]

@@ -20,10 +20,9 @@ M (skew-symmetric parametrisation), so "M" perturbs C(nu) as well.
 Batched evaluation
 ------------------
 All samples' closed loops (vehicle + thrusters + controller) are integrated
-together by one fixed-step fourth-order scheme on the stacked state (N, n)
-(classical RK4; with first-order thrusters ETDRK4, exact on the lag): every
-right-hand side evaluation is a few vectorised numpy calls over the batch
-(controller ``batch_kernel``, thrusters, :class:`~rda_core.vehicles.VehicleBatch`).
+by the compiled batched integrator of :mod:`rda_core.batch_simulation`
+(fixed-step ETDRK4, exact on the thruster lag, samples in parallel), over the
+same laws a single run evaluates.
 Each sample can be re-run on its own with :func:`sample_vehicle` and
 ``rda.simulate`` (adaptive LSODA): the tests check that positions and
 angles agree to 1e-3 m / 1e-3 rad with the default step (see
@@ -36,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rda_core.batch_simulation import _vehicle_rhs, sample_vehicle, simulate_batch  # noqa: F401 (re-exported)
+from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
 from rda_core.control import _base as B
 from rda_core.control.metrics import step_metrics
 from rda_core.errors import ConfigurationError
@@ -75,6 +74,14 @@ class Samples:
 
     def __len__(self):
         return len(self.batch)
+
+    def parameters(self, setpoint):
+        """Rows (N, n_p) of the uncertain vehicle law's parameters for a constant ``setpoint`` (6,)."""
+        n = len(self)
+        a, b = self.coriolis_bound
+        extra = [np.full((n, 1), a), np.full((n, 1), b), self.coriolis,
+                 np.broadcast_to(np.asarray(setpoint, dtype=float).reshape(6), (n, 6))]
+        return np.ascontiguousarray(np.concatenate([self.batch.parameters(self.vehicle.T)] + extra, axis=1))
 
 
 def sample(vehicle, n_samples, bounds=None, seed=None, per_matrix=False, corners=None):
@@ -249,8 +256,8 @@ def monte_carlo(vehicle, controller, t_final=100.0, n_samples=100, bounds=None, 
     samples = sample(vehicle, n_samples, bounds, seed, per_matrix)
     eta_d = np.asarray(setpoint, dtype=float).reshape(6)
     start = time.perf_counter()
-    t, X, sat, names = simulate_batch(samples, controller, t_final, eta_d, dt, n_points, cancel=cancel,
-                                      progress=progress)
+    br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points, cancel=cancel, progress=progress)
+    t, X, sat, names = br.t, br.x, br.saturation_time, br.state_names
     wall = time.perf_counter() - start
     metrics, passed = _judge(t, X, names, eta_d, dofs, sat, specs, t_final)
     nom = simulate(vehicle, t_final, controller=controller, setpoint=eta_d, t_eval=t) if nominal else None
@@ -299,7 +306,8 @@ def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5
     samples = sample(vehicle, K, bounds, corners=corners)
     eta_d = np.asarray(setpoint, dtype=float).reshape(6)
     specs = {"max_overshoot": 10.0, "max_settling": 60.0, "max_saturation": None, **(specs or {})}
-    t, X, sat, names = simulate_batch(samples, controller, t_final, eta_d, dt, n_points)
+    br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points)
+    t, X, sat, names = br.t, br.x, br.saturation_time, br.state_names
     metrics, passed = _judge(t, X, names, eta_d, dofs, sat, specs, t_final)
     if criterion == "overshoot":
         scores = np.max([metrics[d]["overshoot"] for d in dofs], axis=0)
@@ -317,5 +325,5 @@ def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5
     return WorstCaseResult(corners=corners, scores=scores, worst=worst, monte_carlo=mc, run=run)
 
 
-__all__ = ["monte_carlo", "worst_case", "sample", "sample_vehicle", "simulate_batch", "MonteCarloResult",
+__all__ = ["monte_carlo", "worst_case", "sample", "sample_vehicle", "simulate_batch", "BatchResult", "MonteCarloResult",
            "WorstCaseResult", "Samples", "DEFAULT_BOUNDS", "GROUPS"]

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError, SingularityError
+from rda_core.kinematics import COS_THETA_MIN
 from rda_core.model import Plant
 
 DEFAULT_METHOD = "LSODA"
@@ -39,54 +40,69 @@ def build_plant(model, controller=None, actuators="default", current=None, distu
     Parameters
     ----------
     model : model or Plant
-    controller : controller block, optional
+    controller : controller, optional
     actuators : "default", None or actuator block
         ``"default"`` takes the vehicle's own thruster dynamics
         (``model.default_actuators()``, if it declares one); ``None`` makes
         the commands the vehicle's inputs (ideal actuators).
     current : Current, optional
     disturbance : callable, optional
-        ``disturbance(t, eta, nu) -> (6,)`` external body force [N, N m].
+        ``disturbance(t, eta, nu) -> (6,)`` external body force [N, N m]: the
+        plant then takes 6 external forces after its input.
     """
     if isinstance(model, Plant):
         if controller is not None or current is not None or disturbance is not None:
             raise ConfigurationError("pass controller and current when building the Plant, not to simulate")
         return model
+    if disturbance is not None and not callable(disturbance):
+        raise ConfigurationError("disturbance must be a callable (t, eta, nu) -> 6 forces/moments")
     if isinstance(actuators, str):
         if actuators != "default":
             raise ConfigurationError(f"actuators must be 'default', None or a block, got {actuators!r}")
         make = getattr(model, "default_actuators", None)
         actuators = make() if make is not None else None
-    return Plant(model, actuators=actuators, controller=controller, current=current, disturbance=disturbance)
+    return Plant(model, actuators=actuators, controller=controller, current=current,
+                 external_force=disturbance is not None)
 
 
-def _input_function(plant, inputs, setpoint, t_final):
-    """A function t -> list of plant inputs, and whether it is constant."""
-    n = len(plant.input_names)
+def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
+    """A function ``(t, x) -> ndarray`` of plant inputs, and whether it is constant."""
+    n = len(plant.input_names) - (6 if disturbance is not None else 0)
     value = setpoint if plant.controller is not None else inputs
     if plant.controller is None and setpoint is not None:
         raise ConfigurationError("a setpoint needs a controller")
     if plant.controller is not None and inputs is not None:
         raise ConfigurationError("with a controller give the setpoint, not open-loop inputs")
+    name = "setpoint" if plant.controller is not None else "inputs"
     if value is None:
-        const = [0.0] * n
-        return (lambda t: const), True
-    if callable(value):
-        def fn(t):
+        const = np.zeros(n)
+        base, constant = (lambda t: const), True
+    elif callable(value):
+        def base(t):
             out = np.asarray(value(t), dtype=float).reshape(-1)
             if out.shape != (n,):
-                raise ConfigurationError(f"the input function must return {n} values, got {out.shape[0]}")
-            return out.tolist()
-        fn(0.0)
-        return fn, False
-    arr = np.asarray(value, dtype=float).reshape(-1)
-    name = "setpoint" if plant.controller is not None else "inputs"
-    if arr.shape != (n,):
-        raise ConfigurationError(f"{name} needs {n} values ({', '.join(plant.input_names)}), got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ConfigurationError(f"{name} must be finite, got {arr.tolist()}")
-    const = arr.tolist()
-    return (lambda t: const), True
+                raise ConfigurationError(f"the {name} function must return {n} values, got {out.shape[0]}")
+            return out
+        base(0.0)
+        constant = False
+    else:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+        if arr.shape != (n,):
+            raise ConfigurationError(f"{name} needs {n} values ({', '.join(plant.input_names[:n])}), "
+                                     f"got {arr.shape[0]}")
+        if not np.all(np.isfinite(arr)):
+            raise ConfigurationError(f"{name} must be finite, got {arr.tolist()}")
+        base, constant = (lambda t: arr), True
+    if disturbance is None:
+        return (lambda t, x: base(t)), constant
+
+    def with_force(t, x):
+        d = np.asarray(disturbance(t, x[6:12], x[0:6]), dtype=float).reshape(-1)
+        if d.shape != (6,) or not np.all(np.isfinite(d)):
+            raise SimulationError(f"the disturbance must return 6 finite forces/moments at t = {t:.6g} s, got {d}",
+                                  t=t)
+        return np.concatenate([base(t), d])
+    return with_force, False
 
 
 def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=None,
@@ -160,7 +176,7 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
     plant = build_plant(model, controller, actuators, current, disturbance)
     names = plant.state_names
     y0 = _initial_state(plant, x0)
-    u_of, _ = _input_function(plant, inputs, setpoint, t_final)
+    u_of, _ = _input_function(plant, inputs, setpoint, t_final, disturbance)
     t_eval = _output_times(t_final, t_eval, n_points)
     atol = np.asarray(plant.default_atol if atol is None else atol, dtype=float)
     if atol.ndim and atol.shape != (len(names),):
@@ -176,16 +192,10 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         if progress is not None and t >= state["next"]:
             state["next"] = t + step_report
             progress(min(t / t_final, 1.0))
-        x = y.tolist()
         state["nfev"] += 1
-        if not state["nfev"] % 16 and (max(x) > DIVERGENCE_LIMIT or min(x) < -DIVERGENCE_LIMIT):
-            _check_divergence(np.array([t]), y[None, :], names)
-        d = kernel(t, x, u_of(t))
-        s = sum(d)
-        if s - s != 0.0:
-            bad = next(i for i, v in enumerate(d) if not math.isfinite(v))
-            raise SimulationError(f"simulation diverged: derivative of state {names[bad]!r} is {d[bad]} "
-                                  f"at t = {t:.6g} s", t=t, state=names[bad])
+        d = kernel(t, y, u_of(t, y))
+        if not np.isfinite(d.sum()) or (not state["nfev"] % 16 and np.abs(y).max() > DIVERGENCE_LIMIT):
+            _report_failure(t, y, d, names)
         return d
 
     start = time.perf_counter()
@@ -263,6 +273,21 @@ def _rk4(fun, y0, t_eval, dt):
     return np.asarray(t_eval, dtype=float), np.array(out), nfev, "fixed-step RK4 finished"
 
 
+def _report_failure(t, y, d, names):
+    """Raise the SimulationError that explains a non-finite derivative or a diverged state."""
+    if "theta" in names and not np.all(np.isfinite(d)):
+        theta = float(y[names.index("theta")])
+        if abs(math.cos(theta)) < COS_THETA_MIN:
+            raise SimulationError(
+                f"singular attitude at t = {t:.6g} s: theta = {math.degrees(theta):.4f} deg, where the "
+                "Euler-angle kinematics are singular (+-90 deg); use the quaternion attitude state instead",
+                t=t, state="theta")
+    _check_divergence(np.array([t]), y[None, :], names)
+    bad = next(i for i, v in enumerate(d) if not math.isfinite(v))
+    raise SimulationError(f"simulation diverged: derivative of state {names[bad]!r} is {d[bad]} "
+                          f"at t = {t:.6g} s", t=t, state=names[bad])
+
+
 def _check_divergence(t, X, names):
     bad = ~np.isfinite(X) | (np.abs(X) > DIVERGENCE_LIMIT)
     if bad.any():
@@ -312,7 +337,7 @@ class SimulationResult:
     @cached_property
     def inputs(self):
         """The plant input (set point or open-loop commands) at each output time (n, m)."""
-        return np.array([self._input_function(float(t)) for t in self.t]).reshape(len(self.t), -1)
+        return np.array([self._input_function(float(t), x) for t, x in zip(self.t, self.x)]).reshape(len(self.t), -1)
 
     @cached_property
     def _outputs(self):

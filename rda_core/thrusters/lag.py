@@ -14,6 +14,9 @@ visible, never silent.
 
 import numpy as np
 
+from rda_core.errors import ConfigurationError
+from rda_core.names import short_names
+
 
 class FirstOrderThrusters:
     """n independent first-order thrusters (states: their forces F_i [N]).
@@ -29,16 +32,16 @@ class FirstOrderThrusters:
     def __init__(self, names, time_constant, gain, limits):
         self.names = tuple(names)
         if not time_constant > 0:
-            raise ValueError(f"time_constant must be > 0, got {time_constant}")
+            raise ConfigurationError(f"time_constant must be > 0 s, got {time_constant}")
         if not gain > 0:
-            raise ValueError(f"gain must be > 0, got {gain}")
+            raise ConfigurationError(f"gain must be > 0, got {gain}")
         self.time_constant = float(time_constant)
         self.gain = float(gain)
         self.input_limits = np.array(limits, dtype=float).reshape(len(self.names), 2)
         n = len(self.names)
-        self.state_names = tuple(f"F_{k}" for k in _short_names(self.names))
+        self.state_names = tuple(f"F_{k}" for k in short_names(self.names))
         self.state_units = ("N",) * n
-        self.input_names = tuple(f"c_{k}" for k in _short_names(self.names))
+        self.input_names = tuple(f"c_{k}" for k in short_names(self.names))
         self.input_units = ("N",) * n
         self.output_names = self.state_names
         self.default_atol = (1e-4,) * n
@@ -64,22 +67,20 @@ class FirstOrderThrusters:
         """Commands clipped to the limits (array in, array out)."""
         return np.clip(cmd, self.input_limits[:, 0], self.input_limits[:, 1])
 
-    def kernel(self):
-        """``step(F, c) -> (F_dot, F)`` on lists of floats."""
-        k = self.gain / self.time_constant
-        inv_tc = 1.0 / self.time_constant
-        bounds = [tuple(b) for b in self.input_limits.tolist()]
+    #: the law of :mod:`rda_core.laws.thrusters`
+    law = "rda_core.laws.thrusters:first_order"
 
-        def step(F, c):
-            F_dot = []
-            for Fi, ci, (lo, hi) in zip(F, c, bounds):
-                ci = lo if ci < lo else hi if ci > hi else ci
-                F_dot.append(k * ci - inv_tc * Fi)
-            return F_dot, F
-        return step
+    @property
+    def output_units(self):
+        return ("N",) * len(self.names)
 
+    @property
+    def stiff_rates(self):
+        """The lag's linear rate -1/T_c [1/s] on every state (integrated exactly in batched runs)."""
+        return np.full(len(self.names), -1.0 / self.time_constant)
 
-def _short_names(names):
-    """Short labels for state names: the first word of each thruster name."""
-    short = [n.split()[0] for n in names]
-    return short if len(set(short)) == len(short) else [f"T{i + 1}" for i in range(len(names))]
+    def parameters(self):
+        """``[n, K, 1/T_c, lo (n), hi (n)]`` (see :func:`rda_core.laws.thrusters.first_order`)."""
+        n = len(self.names)
+        return np.concatenate([[n, self.gain, 1.0 / self.time_constant], self.input_limits[:, 0],
+                               self.input_limits[:, 1]])

@@ -28,6 +28,9 @@ import numpy as np
 from numpy.polynomial import Polynomial
 from scipy.optimize import brentq
 
+from rda_core.errors import ConfigurationError
+from rda_core.names import short_names
+
 
 class PolynomialThrusters:
     """n identical thrusters: polynomial thrust curve, then unity-gain LTI dynamics.
@@ -56,23 +59,23 @@ class PolynomialThrusters:
         self.names = tuple(names)
         n = len(self.names)
         if n == 0:
-            raise ValueError("at least one thruster is needed")
+            raise ConfigurationError("at least one thruster is needed")
         coef = np.asarray(thrust_curve, dtype=float)
         if coef.ndim != 1 or coef.size == 0 or not np.all(np.isfinite(coef)):
-            raise ValueError("thrust_curve must be a non-empty list of finite coefficients")
+            raise ConfigurationError("thrust_curve must be a non-empty list of finite coefficients")
         self.curve = Polynomial(coef)
         self.coefficients = tuple(coef.tolist())
         limits = np.array(command_limits, dtype=float)
         if limits.shape == (2,):
             limits = np.tile(limits, (n, 1))
         if limits.shape != (n, 2) or np.any(limits[:, 0] >= limits[:, 1]):
-            raise ValueError(f"command_limits must be (2,) or ({n}, 2) with lower < upper")
+            raise ConfigurationError(f"command_limits must be (2,) or ({n}, 2) with lower < upper")
         self.input_limits = limits
         self._A, self._b, self._d = _observer_form(num, den)
         self.num = tuple(float(v) for v in num)
         self.den = tuple(float(v) for v in den)
         self.order = k = self._A.shape[0]
-        short = _short_names(self.names)
+        short = short_names(self.names)
         self.input_names = tuple(f"V_{s}" for s in short)
         self.input_units = ("-",) * n
         self.output_names = tuple(f"F_{s}" for s in short)
@@ -145,7 +148,7 @@ class PolynomialThrusters:
             lo, hi = self.monotone_range(i if len(force) == len(self.names) else 0)
             f_lo, f_hi = sorted((float(self.curve(lo)), float(self.curve(hi))))
             if not (f_lo - 1e-12 <= f <= f_hi + 1e-12):
-                raise ValueError(f"thrust {f:g} N is outside the curve's range [{f_lo:.4g}, {f_hi:.4g}] N")
+                raise ConfigurationError(f"thrust {f:g} N is outside the curve's range [{f_lo:.4g}, {f_hi:.4g}] N")
             f = min(max(f, f_lo), f_hi)
             g = lambda v, f=f: float(self.curve(v)) - f  # noqa: E731
             exact = [v for v in (0.0, lo, hi) if lo <= v <= hi and g(v) == 0.0]
@@ -165,40 +168,18 @@ class PolynomialThrusters:
         x_ss = np.linalg.solve(self._A, -self._b)
         return np.concatenate([x_ss * f for f in fs])
 
-    def kernel(self):
-        """``step(xa, cmd) -> (xa_dot, forces)`` on lists of floats."""
-        coef = list(reversed(self.coefficients))  # Horner, highest power first
-        bounds = [tuple(b) for b in self.input_limits.tolist()]
-        k = self.order
-        A_col = self._A[:, 0].tolist() if k else []  # -a_{n-1}, ..., -a_0
-        b = self._b.tolist()
-        d = float(self._d)
-        n = len(self.names)
+    #: the law of :mod:`rda_core.laws.thrusters`
+    law = "rda_core.laws.thrusters:polynomial"
 
-        def curve(v):
-            acc = 0.0
-            for c in coef:
-                acc = acc * v + c
-            return acc
+    @property
+    def output_units(self):
+        return ("N",) * len(self.names)
 
-        def step(xa, cmd):
-            xdot, forces = [], []
-            for i in range(n):
-                lo, hi = bounds[i]
-                v = cmd[i]
-                v = lo if v < lo else hi if v > hi else v
-                fs = curve(v)
-                if k == 0:
-                    forces.append(d * fs)
-                    continue
-                base = i * k
-                x1 = xa[base]
-                for j in range(k):
-                    nxt = xa[base + j + 1] if j + 1 < k else 0.0
-                    xdot.append(A_col[j] * x1 + nxt + b[j] * fs)
-                forces.append(x1 + d * fs)
-            return xdot, forces
-        return step
+    def parameters(self):
+        """``[n, k, m, c (m), lo (n), hi (n), A (k x k), b (k), d]`` (see :func:`rda_core.laws.thrusters.polynomial`)."""
+        n, k = len(self.names), self.order
+        return np.concatenate([[n, k, len(self.coefficients)], self.coefficients, self.input_limits[:, 0],
+                               self.input_limits[:, 1], self._A.ravel(), self._b, [self._d]])
 
 
 def _observer_form(num, den):
@@ -206,16 +187,16 @@ def _observer_form(num, den):
     num = np.trim_zeros(np.asarray(num, dtype=float), "f")
     den = np.trim_zeros(np.asarray(den, dtype=float), "f")
     if den.size == 0 or num.size == 0:
-        raise ValueError("transfer-function numerator and denominator must be non-zero")
+        raise ConfigurationError("transfer-function numerator and denominator must be non-zero")
     if num.size > den.size:
-        raise ValueError("the thruster transfer function must be proper (deg num <= deg den)")
+        raise ConfigurationError("the thruster transfer function must be proper (deg num <= deg den)")
     num, den = num / den[0], den / den[0]
     if den[-1] == 0 or abs(num[-1] / den[-1] - 1.0) > 1e-9:
-        raise ValueError(f"the thruster dynamics must have unity DC gain, G(0) = "
+        raise ConfigurationError(f"the thruster dynamics must have unity DC gain, G(0) = "
                          f"{num[-1] / den[-1] if den[-1] else float('inf'):.6g}")
     k = den.size - 1
     if k and np.any(np.roots(den).real >= 0):
-        raise ValueError("the thruster dynamics must be stable (den roots in the left half-plane)")
+        raise ConfigurationError("the thruster dynamics must be stable (den roots in the left half-plane)")
     num = np.concatenate([np.zeros(den.size - num.size), num])
     d = num[0]
     bb = num[1:] - d * den[1:]          # strictly proper remainder
@@ -224,12 +205,6 @@ def _observer_form(num, den):
         A[:, 0] = -den[1:]
         A[:-1, 1:] = np.eye(k - 1)
     return A, bb, d
-
-
-def _short_names(names):
-    """Short labels: the first word of each thruster name (T1..Tn if not unique)."""
-    short = [n.split()[0] for n in names]
-    return short if len(set(short)) == len(short) else [f"T{i + 1}" for i in range(len(names))]
 
 
 __all__ = ["PolynomialThrusters"]

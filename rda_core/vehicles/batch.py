@@ -1,20 +1,16 @@
-"""Batched evaluation of eq. (1) for many parameter sets at once.
+"""Many parameter sets of the matrix vehicle at once.
 
 For Monte Carlo runs and parameter sweeps: N perturbed copies of a matrix
-vehicle are held as stacked arrays, and ``nu_dot`` evaluates all of them in a
-handful of vectorised numpy calls (no Python loop over vehicles).  No ocean
+vehicle are held as stacked arrays, and :meth:`VehicleBatch.parameters`
+packs them as rows of the law's parameter vector
+(:mod:`rda_core.laws.vehicle`).  :meth:`VehicleBatch.nu_dot` is the batched
+evaluator of that one law (a compiled parallel loop over the rows).  No ocean
 current in this version.
 """
 
 import numpy as np
 
 from rda_core.errors import ConfigurationError
-
-
-def _cross(a, b):
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
 
 
 class VehicleBatch:
@@ -39,9 +35,6 @@ class VehicleBatch:
         self.B = np.asarray(B, dtype=float).reshape(n)
         self.r_G = np.asarray(r_G, dtype=float).reshape(n, 3)
         self.r_B = np.asarray(r_B, dtype=float).reshape(n, 3)
-        # restoring constants of eq. (11)
-        self._wb = self.W - self.B
-        self._gm = self.r_G * self.W[:, None] - self.r_B * self.B[:, None]
 
     def __len__(self):
         return self.M.shape[0]
@@ -90,8 +83,26 @@ class VehicleBatch:
         return cls(M=M, D_lin=D_lin, D_quad=D_quad, W=np.full(n, vehicle.W), B=np.full(n, vehicle.B),
                    r_G=r_G, r_B=r_G + bg)
 
+    def parameters(self, T=None):
+        """Rows (N, n_p) of the matrix vehicle law's parameter vector.
+
+        The total M stands in for M_RB (M_A = 0): without a current eq. (1)
+        only sees M = M_RB + M_A, and C(nu) is linear in M.
+
+        Parameters
+        ----------
+        T : ndarray (6, n), optional
+            Thruster matrix; default none (forces enter as tau directly).
+        """
+        n = len(self)
+        T = np.zeros((6, 0)) if T is None else np.asarray(T, dtype=float)
+        rows = [self.M.reshape(n, 36), np.zeros((n, 36)), self.Minv.reshape(n, 36), self.D_lin.reshape(n, 36),
+                self.D_quad, self.W[:, None], self.B[:, None], self.r_G, self.r_B, np.zeros((n, 3)),
+                np.full((n, 1), T.shape[1]), np.broadcast_to(T.ravel(), (n, T.size))]
+        return np.ascontiguousarray(np.concatenate(rows, axis=1))
+
     def nu_dot(self, eta, nu, tau):
-        """Eq. (1) solved for nu' of every vehicle.
+        """Eq. (1) solved for nu' of every vehicle (the batched evaluator of the law).
 
         Parameters
         ----------
@@ -102,21 +113,13 @@ class VehicleBatch:
         -------
         ndarray (N, 6)  [m/s^2, rad/s^2]
         """
+        from rda_core.jit import block_batch
         n = len(self)
-        eta = np.broadcast_to(np.asarray(eta, dtype=float), (n, 6))
-        nu = np.broadcast_to(np.asarray(nu, dtype=float), (n, 6))
-        tau = np.broadcast_to(np.asarray(tau, dtype=float), (n, 6))
-        mom = np.matmul(self.M, nu[:, :, None])[:, :, 0]
-        a, b = mom[:, :3], mom[:, 3:]
-        v, w = nu[:, :3], nu[:, 3:]
-        cnu = np.concatenate([_cross(w, a), _cross(v, a) + _cross(w, b)], axis=1)
-        dnu = np.matmul(self.D_lin, nu[:, :, None])[:, :, 0] + self.D_quad * np.abs(nu) * nu
-        sphi, cphi = np.sin(eta[:, 3]), np.cos(eta[:, 3])
-        sth, cth = np.sin(eta[:, 4]), np.cos(eta[:, 4])
-        gx, gy, gz = self._gm[:, 0], self._gm[:, 1], self._gm[:, 2]
-        wb = self._wb
-        g = np.stack([wb * sth, -wb * cth * sphi, -wb * cth * cphi,
-                      -gy * cth * cphi + gz * cth * sphi,
-                      gz * sth + gx * cth * cphi,
-                      -gx * cth * sphi - gy * sth], axis=1)
-        return np.matmul(self.Minv, (tau - cnu - dnu - g)[:, :, None])[:, :, 0]
+        if not hasattr(self, "_P"):
+            self._P = self.parameters()
+        X = np.concatenate([np.broadcast_to(np.asarray(nu, dtype=float), (n, 6)),
+                            np.broadcast_to(np.asarray(eta, dtype=float), (n, 6))], axis=1)
+        U = np.ascontiguousarray(np.broadcast_to(np.asarray(tau, dtype=float), (n, 6)))
+        DX, Y = np.empty((n, 12)), np.empty((n, 6))
+        block_batch("rda_core.laws.vehicle:matrix_vehicle")(0.0, X, U, X, self._P, DX, Y)
+        return DX[:, :6]

@@ -54,17 +54,23 @@ def test_singularity_error_at_pitch_90(theta_deg):
         kin.Tzyx(0.1, theta)
     with pytest.raises(SingularityError):
         kin.J([0, 0, 0, 0.1, theta, 0.2])
-    with pytest.raises(SingularityError):
-        kin.eta_dot_list([0, 0, 0, 0.1, theta, 0.2], [1, 0, 0, 0, 0.1, 0])
+    # inside compiled right-hand sides the law gives NaN rates, which simulate reports as singular
+    from rda_core.laws.kinematics import eta_dot
+    out = np.empty(6)
+    eta_dot(np.array([0, 0, 0, 0.1, theta, 0.2]), np.array([1.0, 0, 0, 0, 0.1, 0]), out)
+    assert np.all(np.isfinite(out[:3])) and np.all(np.isnan(out[3:4]))
 
 
-def test_j_block_structure_and_eta_dot_list():
+def test_j_block_structure_and_eta_dot_law():
     eta = [1.0, 2.0, 3.0, 0.2, -0.3, 0.9]
     nu = [0.5, -0.2, 0.1, 0.05, -0.02, 0.03]
     J = kin.J(eta)
     np.testing.assert_array_equal(J[:3, 3:], 0)
     np.testing.assert_array_equal(J[3:, :3], 0)
-    np.testing.assert_allclose(kin.eta_dot_list(eta, nu), J @ nu, atol=1e-15)
+    from rda_core.laws.kinematics import eta_dot
+    out = np.empty(6)
+    eta_dot(np.array(eta), np.array(nu), out)
+    np.testing.assert_allclose(out, J @ nu, atol=1e-15)
 
 
 @given(st.floats(-50, 50))

@@ -1,0 +1,300 @@
+"""The two evaluators of every law: composed, compiled and cached plant kernels.
+
+A law (:mod:`rda_core.laws`) is written once, for one sample.  This module
+derives from it everything the rest of rda_core evaluates:
+
+* the **single-state kernel** of a plant, ``rhs(t, x, r, pv, pa, pc, dx, sig)``:
+  the controller's, the actuators' and the vehicle's laws called in turn on
+  one state (used by :func:`rda_core.simulate`, :func:`rda_core.linearize`
+  and the app);
+* the **batched kernel** ``rhs_batch`` (a parallel loop of the same ``rhs``
+  over rows of states and parameter sets), the compiled fixed-step batched
+  integrator ``integrate_batch`` (Monte Carlo, worst case, robust tuning),
+  and ``signals`` (the non-state signals recomputed at the output times).
+
+The wiring between blocks is the only generated code: a small Python
+module, written from a template into the kernel cache directory
+(:func:`cache_dir`), whose functions are compiled by numba with
+``cache=True``, so a plant structure is compiled once per machine and loaded
+(about 0.1-0.3 s) by every later process.  Its file name holds a hash of the
+plant structure and of the source of every law, so a change to any law
+compiles afresh (numba's own cache does not see changes in called functions).
+Parameters (gains, masses, currents) are arguments, never compiled in: a new
+gain or a perturbed vehicle reuses the compiled kernel.
+
+Signal buffer ``sig`` of a plant: ``[commands (n_cmd), vehicle inputs (n_in,
+plus the 6 external forces of a vehicle with a disturbance port), vehicle
+outputs (n_y)]``.
+"""
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+#: bump when the template below changes
+_TEMPLATE_VERSION = "2"
+_LAWS_DIR = Path(__file__).with_name("laws")
+
+
+def cache_dir():
+    """Directory of the generated kernel modules and numba's cache of them.
+
+    ``$RDA_CACHE_DIR`` if set, else ``~/.cache/rda/kernels`` when writable,
+    else ``<tmp>/rda-kernels-<uid>`` (a read-only container should set
+    ``RDA_CACHE_DIR`` to a writable volume to keep the cache across restarts).
+    """
+    env = os.environ.get("RDA_CACHE_DIR")
+    candidates = [Path(env)] if env else []
+    candidates += [Path.home() / ".cache" / "rda" / "kernels",
+                   Path(tempfile.gettempdir()) / f"rda-kernels-{os.getuid() if hasattr(os, 'getuid') else 0}"]
+    for path in candidates:
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+            probe = path / ".write-test"
+            probe.write_text("")
+            probe.unlink()
+            return path
+        except OSError:
+            continue
+    from rda_core.errors import ConfigurationError
+    raise ConfigurationError("no writable directory for compiled kernels: set RDA_CACHE_DIR")
+
+
+@lru_cache(maxsize=1)
+def _laws_digest():
+    h = hashlib.sha256()
+    for f in sorted(_LAWS_DIR.glob("*.py")):
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Wiring:
+    """The structure of a plant (what the compiled kernel depends on; parameters are not part of it).
+
+    Attributes
+    ----------
+    vehicle : str
+        Law of the vehicle, ``"module:function"``.
+    nv, n_in, ny : int
+        Vehicle states, inputs (forces or commands) and outputs.
+    port : bool
+        The vehicle takes 6 external body forces after its inputs.
+    actuators : str or None
+    na : int
+        Actuator states.
+    controller : str or None
+    nc, n_sp : int
+        Controller states and set-point length.
+    n_cmd : int
+        Commands (controller outputs, actuator inputs).
+    external : bool
+        The plant input ends with 6 external body forces [N, N m] (a
+        disturbance evaluated by the caller).
+    """
+
+    vehicle: str
+    nv: int
+    n_in: int
+    ny: int
+    port: bool
+    actuators: str | None
+    na: int
+    controller: str | None
+    nc: int
+    n_sp: int
+    n_cmd: int
+    external: bool
+
+    @property
+    def n_states(self):
+        return self.nv + self.na + self.nc
+
+    @property
+    def n_r(self):
+        """Length of the plant input ``r``."""
+        base = self.n_sp if self.controller else self.n_cmd
+        return base + (6 if self.external else 0)
+
+    @property
+    def n_sig(self):
+        return self.n_cmd + self.n_in + (6 if self.port else 0) + self.ny
+
+    def slices(self):
+        """Signal slices: commands, vehicle inputs, vehicle outputs."""
+        i0 = self.n_cmd
+        i1 = i0 + self.n_in + (6 if self.port else 0)
+        return slice(0, i0), slice(i0, i0 + self.n_in), slice(i1, i1 + self.ny)
+
+
+def _import_line(ref, alias):
+    module, func = ref.split(":")
+    return f"from {module} import {func} as {alias}"
+
+
+def _source(w):
+    """The wiring module of a plant structure."""
+    nv, na, nc = w.nv, w.na, w.nc
+    a0, a1, c0, c1 = nv, nv + na, nv + na, nv + na + nc
+    i0 = w.n_cmd
+    i1 = i0 + w.n_in + (6 if w.port else 0)
+    y0, y1 = i1, i1 + w.ny
+    r_ext = (w.n_sp if w.controller else w.n_cmd)
+    L = ["# generated by rda_core.jit: the wiring of one plant structure (do not edit)",
+         "import numpy as np", "from numba import njit, prange", _import_line(w.vehicle, "vehicle_law")]
+    if w.actuators:
+        L.append(_import_line(w.actuators, "actuator_law"))
+    if w.controller:
+        L.append(_import_line(w.controller, "controller_law"))
+    L += ["", "", "@njit(cache=True)", "def rhs(t, x, r, pv, pa, pc, dx, sig):", f"    xv = x[0:{nv}]"]
+    if w.controller:
+        L.append(f"    controller_law(t, x[{c0}:{c1}], r, xv, pc, dx[{c0}:{c1}], sig[0:{w.n_cmd}])")
+    else:
+        L.append(f"    sig[0:{w.n_cmd}] = r[0:{w.n_cmd}]")
+    if w.actuators:
+        L.append(f"    actuator_law(t, x[{a0}:{a1}], sig[0:{w.n_cmd}], xv, pa, dx[{a0}:{a1}], "
+                 f"sig[{i0}:{i0 + w.n_in}])")
+    else:
+        L.append(f"    sig[{i0}:{i0 + w.n_in}] = sig[0:{w.n_cmd}]")
+    if w.port:
+        src = f"r[{r_ext}:{r_ext + 6}]" if w.external else "0.0"
+        L.append(f"    sig[{i0 + w.n_in}:{i1}] = {src}")
+    L.append(f"    vehicle_law(t, xv, sig[{i0}:{i1}], xv, pv, dx[0:{nv}], sig[{y0}:{y1}])")
+    L += ["", "", "@njit(cache=True)", "def _row(a, k):", "    return a[k] if a.shape[0] > 1 else a[0]", "",
+          "", "@njit(cache=True, parallel=True)",
+          "def rhs_batch(t, X, R, PV, PA, PC, DX, SIG):",
+          "    for k in prange(X.shape[0]):",
+          "        rhs(t, X[k], _row(R, k), _row(PV, k), _row(PA, k), _row(PC, k), DX[k], SIG[k])",
+          "", "", "@njit(cache=True)",
+          "def signals(t, X, R, pv, pa, pc, SIG):",
+          f"    dx = np.empty({w.n_states})",
+          "    for k in range(X.shape[0]):",
+          "        rhs(t[k], X[k], _row(R, k), pv, pa, pc, dx, SIG[k])",
+          "", "", "@njit(cache=True, parallel=True)",
+          "def integrate_batch(t_out, m, X0, R, PV, PA, PC, coef, lo, hi, limit, OUT, SAT, BAD):",
+          "    # fixed-step ETDRK4 (Cox & Matthews 2002) per sample; states with a zero linear rate get RK4",
+          "    # x' = lam x + N(x): the blocks' diagonal linear part lam is integrated exactly",
+          "    E, E2, Q, f1, f2, f3, lam = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6]",
+          "    h = (t_out[1] - t_out[0]) / m",
+          f"    n = {w.n_states}",
+          "    for k in prange(X0.shape[0]):",
+          "        r, pv, pa, pc = _row(R, k), _row(PV, k), _row(PA, k), _row(PC, k)",
+          "        x = X0[k].copy()",
+          "        sig = np.empty(%d)" % w.n_sig,
+          "        Nu = np.empty(n); Na = np.empty(n); Nb = np.empty(n); Nc = np.empty(n)",
+          "        a = np.empty(n); b = np.empty(n); c = np.empty(n)",
+          "        OUT[k, 0] = x",
+          "        t = t_out[0]",
+          "        for j in range(1, t_out.shape[0]):",
+          "            if BAD[k] >= 0:",
+          "                OUT[k, j] = np.nan",
+          "                continue",
+          "            for s in range(m):",
+          "                rhs(t, x, r, pv, pa, pc, Nu, sig)",
+          "                Nu -= lam * x",
+          f"                for i in range({w.n_cmd}):",
+          "                    if sig[i] < lo[i] - 1e-9 or sig[i] > hi[i] + 1e-9:",
+          "                        SAT[k] += h",
+          "                        break",
+          "                a[:] = E2 * x + Q * Nu",
+          "                rhs(t + h / 2, a, r, pv, pa, pc, Na, sig)",
+          "                Na -= lam * a",
+          "                b[:] = E2 * x + Q * Na",
+          "                rhs(t + h / 2, b, r, pv, pa, pc, Nb, sig)",
+          "                Nb -= lam * b",
+          "                c[:] = E2 * a + Q * (2 * Nb - Nu)",
+          "                rhs(t + h, c, r, pv, pa, pc, Nc, sig)",
+          "                Nc -= lam * c",
+          "                x[:] = E * x + f1 * Nu + 2 * f2 * (Na + Nb) + f3 * Nc",
+          "                t += h",
+          "            t = t_out[j]",
+          "            OUT[k, j] = x",
+          "            for i in range(n):",
+          "                if not (abs(x[i]) <= limit):",
+          "                    BAD[k] = j",
+          "                    break",
+          ""]
+    return "\n".join(L)
+
+
+@lru_cache(maxsize=64)
+def plant_kernels(wiring):
+    """The compiled kernel module of a plant structure (generated and compiled on first use).
+
+    Parameters
+    ----------
+    wiring : Wiring
+
+    Returns
+    -------
+    module
+        With ``rhs``, ``rhs_batch``, ``signals`` and ``integrate_batch``.
+    """
+    return _load(_source(wiring), "plant")
+
+
+@lru_cache(maxsize=64)
+def block_batch(law):
+    """A parallel loop of one law over rows: ``batch(t, X, U, XV, P, DX, Y)`` (the batched evaluator of a block)."""
+    src = "\n".join([
+        "# generated by rda_core.jit: the batched evaluator of one law (do not edit)",
+        "from numba import njit, prange", _import_line(law, "law"), "", "",
+        "@njit(cache=True)", "def _row(a, k):", "    return a[k] if a.shape[0] > 1 else a[0]", "", "",
+        "@njit(cache=True, parallel=True)", "def batch(t, X, U, XV, P, DX, Y):",
+        "    for k in prange(DX.shape[0]):",
+        "        law(t, _row(X, k), _row(U, k), _row(XV, k), _row(P, k), DX[k], Y[k])", ""])
+    return _load(src, "block").batch
+
+
+def law_function(law):
+    """The compiled single-sample law ``"module:function"`` itself."""
+    module, func = law.split(":")
+    return getattr(importlib.import_module(module), func)
+
+
+def _load(source, kind):
+    digest = hashlib.sha256((_TEMPLATE_VERSION + _laws_digest() + source).encode()).hexdigest()[:20]
+    name = f"rda_{kind}_{digest}"
+    if name in sys.modules:
+        return sys.modules[name]
+    path = cache_dir() / f"{name}.py"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def etdrk4_coefficients(lam, h):
+    """Cox-Matthews ETDRK4 coefficients per state for the diagonal linear part ``lam`` [1/s].
+
+    Returns the rows ``E, E2, Q, f1, f2, f3, lam`` (7, n).
+
+    States with ``lam = 0`` get the classical RK4 weights (Q = h/2, f1 = f2 = f3 = h/6).
+    """
+    lam = np.asarray(lam, dtype=float)
+    z = lam * h
+    E, E2 = np.exp(z), np.exp(z / 2)
+    stiff = lam != 0
+    c = np.where(stiff, lam, 1.0)
+    den = h * h * c ** 3
+    Q = np.where(stiff, (E2 - 1) / c, h / 2)
+    f1 = np.where(stiff, (-4 - z + E * (4 - 3 * z + z * z)) / den, h / 6)
+    f2 = np.where(stiff, (2 + z + E * (-2 + z)) / den, h / 6)
+    f3 = np.where(stiff, (-4 - 3 * z - z * z + E * (4 - z)) / den, h / 6)
+    return np.array([E, E2, Q, f1, f2, f3, lam])
+
+
+__all__ = ["Wiring", "plant_kernels", "block_batch", "law_function", "cache_dir", "etdrk4_coefficients"]

@@ -1,0 +1,71 @@
+"""Thrust allocation with saturation: tau_d -> thruster commands (used inside controllers).
+
+Parameter vector (built by :class:`rda_core.control.allocation.AllocationLaw`)::
+
+    [n, kind, m, A (n x 6), T (6 x n), f_min (n), f_max (n), gain,
+     F tables (n x m), V tables (n x m), slope (n)]
+
+``f = A tau_d`` are the thruster forces [N] the law asks for; ``kind`` maps
+forces to commands: 0 identity (commands are forces), 1 a linear gain
+(``c = f / gain``), 2 the inverse of a monotone static thrust curve,
+tabulated on m points per thruster (``F`` increasing, ``V`` the commands) and
+extended beyond the table with the mean slope ``slope`` so demands beyond
+the thrusters' range give commands beyond their limits (the actuator clips
+them, so time in saturation stays visible).  The unachieved generalised force
+``delta = T (sat(f) - f)`` feeds the controllers' anti-windup.
+"""
+
+import numpy as np
+from numba import njit
+
+IDENTITY, GAIN, TABLE = 0, 1, 2
+
+
+@njit
+def forces_to_commands(p, f, cmd):
+    """Write the commands for thruster forces f (n,) [N] into cmd (n,) (cmd may be f itself)."""
+    n, kind, m = int(p[0]), int(p[1]), int(p[2])
+    if kind == IDENTITY:
+        for i in range(n):
+            cmd[i] = f[i]
+        return
+    base = 3 + 12 * n + 2 * n
+    if kind == GAIN:
+        for i in range(n):
+            cmd[i] = f[i] / p[base]
+        return
+    F0 = base + 1
+    V0 = F0 + n * m
+    S0 = V0 + n * m
+    for i in range(n):
+        F = p[F0 + i * m:F0 + (i + 1) * m]
+        V = p[V0 + i * m:V0 + (i + 1) * m]
+        x = f[i]
+        if x < F[0]:
+            cmd[i] = V[0] + (x - F[0]) * p[S0 + i]
+        elif x > F[m - 1]:
+            cmd[i] = V[m - 1] + (x - F[m - 1]) * p[S0 + i]
+        else:
+            cmd[i] = np.interp(x, F, V)
+
+
+@njit
+def allocate(p, tau, cmd, delta):
+    """Commands (n,) for the body force tau (6,) and the unachieved force delta (6,) [N, N m]."""
+    n = int(p[0])
+    A = p[3:3 + 6 * n].reshape((n, 6))
+    T = p[3 + 6 * n:3 + 12 * n].reshape((6, n))
+    fmin = p[3 + 12 * n:3 + 13 * n]
+    fmax = p[3 + 13 * n:3 + 14 * n]
+    for i in range(6):
+        delta[i] = 0.0
+    # the forces f = A tau are written into cmd, then mapped to commands in place
+    for i in range(n):
+        f = 0.0
+        for j in range(6):
+            f += A[i, j] * tau[j]
+        short = (fmin[i] if f < fmin[i] else fmax[i] if f > fmax[i] else f) - f
+        for r in range(6):
+            delta[r] += T[r, i] * short
+        cmd[i] = f
+    forces_to_commands(p, cmd, cmd)
