@@ -1,19 +1,138 @@
-"""Changing raw Bokeh models safely from any Panel callback."""
+"""Changing a session's document only under its lock, from any callback.
 
+Bokeh lets a session's document change only while the session's lock is
+held.  Panel calls *some* callbacks with the lock held (a widget change
+processed on its own), but not others: every ``async`` callback, the rest of
+an ``async`` callback after an ``await``, and, in Panel 1.9, a widget change
+that is still pending (debounced) when a Bokeh event arrives, e.g. a vehicle
+chosen and a button clicked within ~50 ms (Panel then processes both in a
+coroutine without the lock).  A change to a raw Bokeh model (a plot's
+ColumnDataSource, a new figure) made there fails with ``RuntimeError:
+_pending_writes should be non-None when we have a document lock``.
+
+The app therefore routes every callback that changes the page through
+:func:`with_document_lock` (or the :func:`locked` decorator, or
+:func:`run_locked` from a coroutine):
+
+* outside a server (tests, notebooks), or on the session's thread while its
+  lock is held, the function runs at once;
+* otherwise it is queued as a next-tick callback of the session, which Bokeh
+  runs with the lock held (callbacks run in the order they were queued).
+
+A queued function that fails cannot raise into the caller: its exception
+goes to ``on_error`` (the page shows a message), or is logged.
+"""
+
+import asyncio
+import functools
+import logging
 import panel as pn
+from panel.io.state import set_curdoc
+
+LOG = logging.getLogger("rda_app")
 
 
-def with_document_lock(fn):
-    """Call ``fn()`` holding the session's document lock.
-
-    Raw Bokeh models (a plot's ColumnDataSource) may only change under the
-    lock; an ``async`` callback resumed after an ``await``, or a widget event
-    processed in a coroutine (Tabulator edits), does not hold it, so the
-    change is scheduled as a next-tick callback of the session.  Outside a
-    server (tests, notebooks) ``fn`` runs at once.
-    """
+def _server_doc():
+    """The current session's document, or None outside a server."""
     doc = pn.state.curdoc
-    if doc is not None and doc.session_context is not None:
-        doc.add_next_tick_callback(fn)
-    else:
-        fn()
+    if doc is None or doc.session_context is None:
+        return None
+    return doc
+
+
+def lock_held(doc):
+    """True when ``doc``'s session lock is held and we are on the server's event-loop thread.
+
+    Bokeh's ``ServerSession`` keeps a list of pending writes exactly while
+    its lock is held; changes made then are sent when the lock is released.
+    """
+    session = getattr(doc.session_context, "_session", None)
+    if session is None:  # the session is being created: nothing is connected yet
+        return True
+    if getattr(session, "_pending_writes", None) is None:
+        return False
+    try:
+        asyncio.get_running_loop()  # a worker thread has none: it must queue
+    except RuntimeError:
+        return False
+    return True
+
+
+def _guard(fn, on_error):
+    """``fn`` wrapped so that an exception goes to ``on_error`` (or the log), never up."""
+    @functools.wraps(fn)
+    def guarded(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - a queued callback has nobody to raise to
+            if on_error is None:
+                LOG.exception("callback %r failed", fn)
+            else:
+                on_error(exc)
+            return None
+    return guarded
+
+
+def with_document_lock(fn, *args, on_error=None, **kwargs):
+    """Call ``fn(*args, **kwargs)`` holding the session's document lock.
+
+    Parameters
+    ----------
+    fn : callable
+    on_error : callable, optional
+        ``on_error(exc)`` when a *queued* call raises (a call made at once
+        raises to the caller as usual).
+
+    Returns
+    -------
+    bool
+        True when ``fn`` ran at once, False when it was queued.
+    """
+    doc = _server_doc()
+    if doc is None or lock_held(doc):
+        fn(*args, **kwargs)
+        return True
+    call = _guard(functools.partial(fn, *args, **kwargs), on_error)
+
+    def queued():
+        with set_curdoc(doc):
+            call()
+    doc.add_next_tick_callback(queued)
+    return False
+
+
+async def run_locked(fn, *args, **kwargs):
+    """From a coroutine: run ``fn(*args, **kwargs)`` under the document lock and return its result.
+
+    Exceptions of ``fn`` are raised here, in the awaiting coroutine.
+    """
+    doc = _server_doc()
+    if doc is None or lock_held(doc):
+        return fn(*args, **kwargs)
+    loop = asyncio.get_running_loop()
+    future = loop.create_future()
+
+    def queued():
+        if future.cancelled():
+            return
+        with set_curdoc(doc):
+            try:
+                result = fn(*args, **kwargs)
+            except BaseException as exc:  # noqa: BLE001 - handed to the awaiting coroutine
+                future.set_exception(exc)
+            else:
+                future.set_result(result)
+    doc.add_next_tick_callback(queued)
+    return await future
+
+
+def locked(method):
+    """Decorator for a callback method: its body runs under the document lock.
+
+    A failure of a queued call goes to the object's ``internal_error(exc)``
+    when it has one (the page shows a message and stays usable).
+    """
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with_document_lock(method, self, *args, on_error=getattr(self, "internal_error", None), **kwargs)
+    return wrapper

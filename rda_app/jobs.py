@@ -23,6 +23,7 @@ import time
 import traceback
 
 import rda_core as rda
+from rda_app.components.errors import InternalError, new_reference
 
 LOG = logging.getLogger("rda_app")
 #: Modules the forkserver imports once, so forked workers start warm.  Every
@@ -36,8 +37,16 @@ PRELOAD = ["panel.command", "rda_app.runner"]
 CANCEL_GRACE = 2.0
 
 
-class JobFailed(ValueError):
-    """The work raised an error; the message is the worker's (field and reason)."""
+class JobFailed(rda.RDAError, ValueError):
+    """The work raised an :class:`rda_core.RDAError`; the message is the worker's (field and reason)."""
+
+
+class JobTimeout(JobFailed):
+    """The work took longer than the time the caller allowed; the worker was stopped."""
+
+
+class JobCrashed(InternalError):
+    """The work failed unexpectedly (a bug, or the worker died); logged under ``reference``."""
 
 
 def _context():
@@ -70,13 +79,30 @@ def _worker(target, args, conn, progress, cancel):
         out = ("done", None)
     except rda.SimulationCancelled as exc:
         out = ("cancelled", str(exc))
-    except (rda.RDAError, ValueError) as exc:
+    except rda.RDAError as exc:
         out = ("error", str(exc))
-    except Exception as exc:  # noqa: BLE001 - reported to the page, traceback to the log
+    except Exception as exc:  # noqa: BLE001 - a bug: traceback to the server log, a reference to the page
+        ref = new_reference()
+        print(f"internal error [{ref}] in worker {getattr(target, '__qualname__', target)}:", file=sys.stderr)
         traceback.print_exc()
-        out = ("error", f"unexpected {type(exc).__name__}: {exc} (details in the server log)")
-    conn.send(out)
+        sys.stderr.flush()
+        out = ("internal", (ref, f"{type(exc).__name__} in the worker"))
+    try:
+        conn.send(out)
+    except Exception:  # noqa: BLE001 - e.g. an unpicklable part or outcome
+        ref = new_reference()
+        print(f"internal error [{ref}] sending the outcome of {getattr(target, '__qualname__', target)}:",
+              file=sys.stderr)
+        traceback.print_exc()
+        sys.stderr.flush()
+        conn.send(("internal", (ref, "the worker's result could not be sent")))
     conn.close()
+
+
+def _exit_reason(code):
+    if code is not None and code < 0:
+        return f"killed by signal {-code}"
+    return f"exit code {code}"
 
 
 class Job:
@@ -94,12 +120,19 @@ class Job:
         self.cancel = self._ctx.Event()
         self._progress = self._ctx.Value("d", 0.0, lock=False)
 
+    @staticmethod
+    def _died(proc):
+        ref = new_reference()
+        LOG.error("internal error [%s]: worker process %s stopped unexpectedly (%s)", ref, proc.pid,
+                  _exit_reason(proc.exitcode))
+        return JobCrashed(ref, f"the worker process stopped unexpectedly ({_exit_reason(proc.exitcode)})")
+
     @property
     def fraction(self):
         """Last progress reported by the work, 0..1."""
         return self._progress.value
 
-    async def run(self, target, args=(), on_part=None, on_progress=None, poll=0.02):
+    async def run(self, target, args=(), on_part=None, on_progress=None, poll=0.02, timeout=None):
         """Run ``target(*args, report, cancel)`` in a worker process.
 
         Parameters
@@ -115,6 +148,8 @@ class Job:
             Called on the event loop with the fraction while the work runs.
         poll : float
             Refresh period [s].
+        timeout : float, optional
+            Stop the worker and raise :class:`JobTimeout` after this many seconds.
 
         Returns
         -------
@@ -125,7 +160,11 @@ class Job:
         ------
         rda_core.SimulationCancelled
         JobFailed
-            The work raised; the message names the field and the reason.
+            The work raised an RDAError; the message names the field and the reason.
+        JobTimeout
+            ``timeout`` passed.
+        JobCrashed
+            Anything else (logged with its traceback under the reference id).
         """
         recv, send = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel),
@@ -134,6 +173,7 @@ class Job:
         send.close()
         parts = []
         cancelled_at = None
+        started = time.monotonic()
         try:
             while True:
                 if recv.poll():
@@ -141,7 +181,7 @@ class Job:
                         status, payload = await asyncio.to_thread(recv.recv)
                     except EOFError:  # the worker died before it could report (e.g. at start-up)
                         proc.join(1.0)
-                        raise JobFailed(f"the worker process stopped unexpectedly (exit code {proc.exitcode})") from None
+                        raise self._died(proc) from None
                     if status != "part":
                         break
                     parts.append(payload)
@@ -149,7 +189,9 @@ class Job:
                         on_part(payload)
                     continue
                 if not proc.is_alive() and not recv.poll():
-                    raise JobFailed(f"the worker process stopped unexpectedly (exit code {proc.exitcode})")
+                    raise self._died(proc)
+                if timeout is not None and time.monotonic() - started > timeout:
+                    raise JobTimeout(f"took longer than {timeout:g} s and was stopped")
                 if self.cancel.is_set():
                     cancelled_at = cancelled_at or time.monotonic()
                     if time.monotonic() - cancelled_at > CANCEL_GRACE:
@@ -168,6 +210,24 @@ class Job:
             raise rda.SimulationCancelled(payload)
         if status == "error":
             raise JobFailed(payload)
+        if status == "internal":
+            raise JobCrashed(*payload)
         if on_progress is not None:
             on_progress(1.0)
         return parts
+
+
+def check_vehicle_file(text, filename, report=None, cancel=None):
+    """Worker: parse and validate an uploaded vehicle file (``rda.vehicles.loads``); yields the vehicle.
+
+    Yields None instead when the vehicle cannot be pickled back to the page
+    (the page then loads the validated text itself, in a thread).
+    """
+    import pickle
+    vehicle = rda.vehicles.loads(text, source=filename)
+    try:
+        pickle.dumps(vehicle)
+    except Exception:  # noqa: BLE001 - e.g. compiled kernels: the page reloads the validated text
+        yield None
+    else:
+        yield vehicle

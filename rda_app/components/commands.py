@@ -11,6 +11,8 @@ import panel as pn
 import param
 
 import rda_core as rda
+from rda_app.components.errors import InputError, describe
+from rda_app.components.text import Message, esc
 from rda_app.signals import KINDS, CommandSpec
 
 
@@ -26,7 +28,9 @@ class CommandRow(pn.viewable.Viewer):
         self.input_name, self.unit = name, unit
         lo, hi = (_bound(v) for v in limits)
         span = f" ({lo:g} to {hi:g})" if None not in (lo, hi) else ""
-        self.label = pn.pane.HTML(f"<b>{name}</b> [{unit}]{span}", width=210, margin=(12, 5, 0, 5))
+        # input names come from the vehicle file (thruster names): text, never markup
+        self.label = pn.pane.HTML(f'<b>{esc(name)}</b> [{esc(unit)}]{esc(span)}', width=210, margin=(12, 5, 0, 5),
+                                  css_classes=["rda-command-label"])
         self.kind = pn.widgets.Select(label="Signal", options=list(KINDS), value="constant", width=95)
         self.value = pn.widgets.FloatInput(label=f"Value [{unit}]", value=0.0, start=lo, end=hi, width=95)
         self.time = pn.widgets.FloatInput(label="Step at [s]", value=1.0, start=0.0, width=90, visible=False)
@@ -39,12 +43,12 @@ class CommandRow(pn.viewable.Viewer):
         self.frequency.visible = event.new == "sine"
 
     def spec(self):
-        """The row as a :class:`CommandSpec`; ValueError names the field."""
+        """The row as a :class:`CommandSpec`; :class:`InputError` names the field."""
         values = {}
         for field in ("value", "time", "frequency"):
             v = getattr(self, field).value
             if v is None or not math.isfinite(v):
-                raise ValueError(f"{self.input_name} {field}: a finite number is required, got {v}")
+                raise InputError(f"{self.input_name} {field}: a finite number is required, got {v}")
             values[field] = float(v)
         return CommandSpec(self.kind.value, **values)
 
@@ -67,19 +71,18 @@ class OpenLoopEditor(pn.viewable.Viewer):
         super().__init__(**params)
         self.rows = []
         self.layout = pn.Column(sizing_mode="stretch_width")
-        self.message = pn.pane.Alert("", alert_type="warning", visible=False)
+        self.message = Message(kind="warning")
         self._rebuild()
 
     @param.depends("vehicle", watch=True)
     def _rebuild(self):
         self.rows = []
-        self.message.visible = False
+        self.message.clear()
         if self.vehicle is not None:
             try:
                 plant = rda.build_plant(self.vehicle)
             except Exception as exc:  # noqa: BLE001
-                self.message.object = f"Open-loop inputs: {exc}"
-                self.message.visible = True
+                self.message.show(describe("Open-loop inputs", exc), "warning")
             else:
                 self.rows = [CommandRow(n, u, lim) for n, u, lim in
                              zip(plant.input_names, plant.input_units, plant.input_limits)]
@@ -90,7 +93,7 @@ class OpenLoopEditor(pn.viewable.Viewer):
         return tuple(r.input_name for r in self.rows)
 
     def specs(self):
-        """Every row's :class:`CommandSpec` (ValueError naming the field)."""
+        """Every row's :class:`CommandSpec` (:class:`InputError` naming the field)."""
         return tuple(r.spec() for r in self.rows)
 
     def set_specs(self, specs):

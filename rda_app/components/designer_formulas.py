@@ -6,6 +6,7 @@ The steps (formula, numbers, result, unit, note) come from
 
 import panel as pn
 
+from rda_app.components.text import esc
 from rda_core.design.report import derivation
 
 _UNITS = {"kg m^2": r"\mathrm{kg\,m^2}", "m^3": r"\mathrm{m^3}", "N m/rad": r"\mathrm{N\,m/rad}",
@@ -45,7 +46,7 @@ class Formulas(pn.viewable.Viewer):
 
     @staticmethod
     def _title(step):
-        return f"<b>{step.title}</b>" + (f" <small>({step.note})</small>" if step.note else "")
+        return f"<b>{esc(step.title)}</b>" + (f" <small>({esc(step.note)})</small>" if step.note else "")
 
     def __panel__(self):
         return self.column

@@ -13,8 +13,9 @@ from bokeh.models import ColumnDataSource
 from bokeh.plotting import figure
 
 from rda_app import jobs
-from rda_app.components.errors import describe
-from rda_app.document import with_document_lock
+from rda_app.components.errors import InputError, describe
+from rda_app.components.text import Message, esc
+from rda_app.document import locked, run_locked, with_document_lock
 from rda_core.design import Tether, fit_polynomial, tether_sweep
 
 
@@ -65,8 +66,7 @@ class TetherSection(pn.viewable.Viewer):
         self.degree = pn.widgets.IntInput(name="fit degree", value=3, start=0, end=9, width=130,
                                           css_classes=["rda-tether-degree"])
         self.run_button = pn.widgets.Button(label="Run tether sweep", color="primary", css_classes=["rda-tether-run"])
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["rda-tether-error"])
+        self.alert = Message(kind="danger", css_classes=["rda-tether-error"])
         self.summary = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-tether-summary"])
         self.equations = pn.pane.LaTeX("", sizing_mode="stretch_width", renderer="katex",
                                        css_classes=["rda-tether-equation"])
@@ -75,7 +75,7 @@ class TetherSection(pn.viewable.Viewer):
         self.resid = ColumnDataSource({"x": [], "h": [], "v": []}, name="rda-tether-residuals")
         self.force_fig, self.resid_fig = self._figures()
         self.run_button.on_click(self.run)
-        self.degree.param.watch(lambda _: self.refit(), "value")
+        self.degree.param.watch(self._on_degree, "value")
 
     def _figures(self):
         f = figure(title="Tether force on the vehicle vs horizontal offset", height=280, sizing_mode="stretch_width",
@@ -101,7 +101,7 @@ class TetherSection(pn.viewable.Viewer):
         """The swept offsets [m]."""
         lo, hi = self.offset_min.value, self.offset_max.value
         if not hi > lo:
-            raise ValueError(f"offset to ({hi}) must be greater than offset from ({lo})")
+            raise InputError(f"offset to ({hi}) must be greater than offset from ({lo})")
         return np.linspace(lo, hi, self.count.value)
 
     def current(self):
@@ -114,22 +114,33 @@ class TetherSection(pn.viewable.Viewer):
         if self.running:
             return
         try:
-            args = (self.tether(), self.offsets(), self.depth.value, self.current(), self.degree.value)
+            args = await run_locked(lambda: (self.tether(), self.offsets(), self.depth.value, self.current(),
+                                             self.degree.value))
         except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Tether", exc))
+            await run_locked(self._fail, describe("Tether", exc))
             return
-        self.running = True
-        self.run_button.disabled = True
+        await run_locked(self._set_running, True)
         try:
             parts = await jobs.Job().run(sweep_job, args)
         except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Tether sweep", exc))
+            await run_locked(self._fail, describe("Tether sweep", exc))
             return
         finally:
-            self.running = False
-            self.run_button.disabled = False
+            await run_locked(self._set_running, False)
         self.output = parts[0]
-        with_document_lock(self.show)
+        with_document_lock(self.show, on_error=self.internal_error)
+
+    def _set_running(self, running):
+        self.running = running
+        self.run_button.disabled = running
+
+    @locked
+    def _on_degree(self, event=None):
+        self.refit()
+
+    def internal_error(self, exc):
+        """A callback failed unexpectedly: say so (reference id); the page stays usable."""
+        self._fail(describe("Tether", exc))
 
     def refit(self):
         """Refit the last sweep with the current degree (fast, in this process)."""
@@ -162,15 +173,14 @@ class TetherSection(pn.viewable.Viewer):
         slack = sweep.status.count("slack")
         failed = sweep.status.count("failed")
         r2 = ", ".join(f"R² ({k}) = {good[k].r2:.6f}" for k in good)
-        msgs = "; ".join(f for f in fits.values() if isinstance(f, str))
+        msgs = esc("; ".join(f for f in fits.values() if isinstance(f, str)))
         self.summary.object = (f'<span class="rda-tether-result" data-solved="{nres}">{nres} of {sweep.offsets.size} '
                                f'offsets solved, {slack} slack (not solved: the tether carries no tension there), '
                                f'{failed} failed. {r2}. {msgs}</span>')
-        self.alert.visible = False
+        self.alert.clear()
 
     def _fail(self, message):
-        self.alert.object = message
-        self.alert.visible = True
+        self.alert.show(message)
 
     def __panel__(self):
         inputs = pn.GridBox(self.length, self.diameter, self.E, self.weight, self.Cn, self.Ct, self.depth,

@@ -1,17 +1,64 @@
-"""Turning exceptions into messages for the page (never a traceback)."""
+"""Turning exceptions into messages for the page (never a traceback).
+
+Policy: an :class:`rda_core.RDAError` is a message for the user (it names
+the field and the reason).  Anything else is a bug: it is logged on the
+server with its traceback and a short reference id, and the page says
+"internal error (reference ...)", never that the user's input was wrong.
+The app's own input checks raise :class:`InputError`, an ``RDAError``.
+"""
 
 import logging
+import sys
+import uuid
 
 import rda_core as rda
 
 LOG = logging.getLogger("rda_app")
 
+
+class InputError(rda.RDAError, ValueError):
+    """A field of the page holds an unusable value; the message names the field."""
+
+
 #: Exceptions whose message is meant for the user.
-USER_ERRORS = (rda.RDAError, ValueError)
+USER_ERRORS = (rda.RDAError,)
+
+#: Modules that still raise a plain ValueError for a bad field (to be moved to
+#: InputError); a ValueError raised *by their own code* is still shown as a
+#: user message, any other ValueError is an internal error.
+_LEGACY_INPUT_MODULES = ("rda_app.pages.tuner", "rda_app.components.tuner_gains",
+                         "rda_app.components.tuner_model")
+
+
+class InternalError(Exception):
+    """An unexpected failure already logged under ``reference`` (e.g. in a worker process)."""
+
+    def __init__(self, reference, summary=""):
+        super().__init__(summary or "internal error")
+        self.reference = reference
+
+
+def new_reference():
+    """A short id quoted on the page and in the server log."""
+    return uuid.uuid4().hex[:8]
+
+
+def _raised_by_legacy_module(exc):
+    if type(exc) is not ValueError or exc.__traceback__ is None:
+        return False
+    tb = exc.__traceback__
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb.tb_frame.f_globals.get("__name__") in _LEGACY_INPUT_MODULES
+
+
+def is_user_error(exc):
+    """True when ``exc``'s message is meant for the user."""
+    return isinstance(exc, USER_ERRORS) or _raised_by_legacy_module(exc)
 
 
 def describe(field, exc):
-    """``"field: reason"`` for an exception raised while handling ``field``.
+    """``"field: reason"`` for a user error, else an internal-error message (logged with its traceback).
 
     Parameters
     ----------
@@ -23,7 +70,20 @@ def describe(field, exc):
     -------
     str
     """
-    if isinstance(exc, USER_ERRORS):
+    if is_user_error(exc):
         return f"{field}: {exc}"
-    LOG.exception("unexpected error in %s", field)
-    return f"{field}: unexpected {type(exc).__name__}: {exc} (details in the server log)"
+    if isinstance(exc, InternalError):
+        ref = exc.reference  # the traceback is already in the log under this id
+        LOG.error("internal error [%s] in %s: %s", ref, field, exc)
+    else:
+        ref = new_reference()
+        LOG.error("internal error [%s] in %s", ref, field, exc_info=(type(exc), exc, exc.__traceback__))
+    return (f"{field}: internal error (reference {ref}). This is a bug in RDA, not a problem with "
+            f"your input; the details are in the server log under {ref}.")
+
+
+def log_internal(where):
+    """Log the exception being handled as an internal error; returns its reference id."""
+    ref = new_reference()
+    LOG.error("internal error [%s] in %s", ref, where, exc_info=sys.exc_info())
+    return ref

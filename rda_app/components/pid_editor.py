@@ -5,6 +5,7 @@ import math
 import panel as pn
 
 import rda_core as rda
+from rda_app.components.errors import InputError
 
 DOFS = ("x", "y", "z", "psi")
 PAPER_GAINS = {"Kp": (11.0, 11.0, 9.0, 1.0), "Ki": (2.0, 4.0, 1.0, 2.0), "Kd": (1.0, 1.0, 2.0, 1.0)}
@@ -17,7 +18,7 @@ SETPOINT_FIELDS = (("x_d", "m", 0.5), ("y_d", "m", 0.0), ("z_d", "m", 1.0),
 def _number(widget, field):
     v = widget.value
     if v is None or not math.isfinite(v):
-        raise ValueError(f"{field}: a finite number is required, got {v}")
+        raise InputError(f"{field}: a finite number is required, got {v}")
     return float(v)
 
 

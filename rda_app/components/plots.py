@@ -4,6 +4,13 @@
 into plain columns (angles converted to degrees for display) and plot groups;
 :class:`ResultPlots` draws them from one ColumnDataSource named
 ``"rda-results"``, every time plot sharing the same time axis.
+
+Signal names can come from a vehicle file (thruster names), so they appear
+only where Bokeh shows text as text (legends, tooltip labels); tooltip values
+look their column up through the renderer's name (``@$name``) instead of
+writing the name into the HTML template.  Every change to a Bokeh model
+that is already on the page goes through
+:func:`rda_app.document.with_document_lock`.
 """
 
 import panel as pn
@@ -11,6 +18,8 @@ from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
+from rda_app.components.text import tooltip_text
+from rda_app.document import with_document_lock
 from rda_app.results import plot_data  # noqa: F401 - re-exported for callers
 
 SOURCE_NAME = "rda-results"
@@ -23,15 +32,22 @@ def _time_figure(group, source, x_range):
                  tools="pan,wheel_zoom,box_zoom,reset,save", **kwargs)
     for i, sig in enumerate(group.signals):
         r = fig.line("t", sig.key, source=source, color=Category10_10[i % 10], line_width=2,
-                     line_dash="dashed" if sig.dashed else "solid", legend_label=sig.key)
+                     line_dash="dashed" if sig.dashed else "solid", legend_label=sig.key, name=sig.key)
         fig.add_tools(HoverTool(renderers=[r], mode="vline",
-                                tooltips=[("t", "@t{0.00} s"), (sig.key, f"@{{{sig.key}}}{{0.0000}} {sig.unit}")]))
+                                tooltips=[("t", "@t{0.00} s"), (sig.key, f"@$name{{0.0000}} {tooltip_text(sig.unit)}")]))
     legend = fig.legend[0]
     legend.click_policy = "hide"
     legend.label_text_font_size = "9pt"
     legend.spacing = 0
     fig.add_layout(legend, "right")
     return fig
+
+
+def _field(key):
+    """``{key}`` for a tooltip field reference; only the fixed state names (x, y, z) come here."""
+    if not key.isidentifier():
+        raise ValueError(f"not a plain column name: {key!r}")
+    return f"{{{key}}}"
 
 
 def _xy_figure(group, source):
@@ -41,8 +57,8 @@ def _xy_figure(group, source):
                  tools="pan,wheel_zoom,box_zoom,reset,save")
     r = fig.line(sx.key, sy.key, source=source, color="#1b7fa6", line_width=2)
     fig.add_tools(HoverTool(renderers=[r], tooltips=[
-        ("t", "@t{0.00} s"), (sx.key, f"@{{{sx.key}}}{{0.000}} {sx.unit}"),
-        (sy.key, f"@{{{sy.key}}}{{0.000}} {sy.unit}")]))
+        ("t", "@t{0.00} s"), (sx.key, f"@{_field(sx.key)}{{0.000}} {tooltip_text(sx.unit)}"),
+        (sy.key, f"@{_field(sy.key)}{{0.000}} {tooltip_text(sy.unit)}")]))
     if sy.key == "z":
         fig.y_range.flipped = True
     return fig
@@ -52,7 +68,11 @@ class ResultPlots(pn.viewable.Viewer):
     """The result figures; rebuilt only when the set of signals changes.
 
     One ColumnDataSource (``name="rda-results"``) feeds every figure; a new
-    run with the same figures only replaces its data.
+    run with the same figures only replaces its data.  :meth:`prepare` and
+    :meth:`show` record what to draw at once (``groups``, ``source``) and
+    change the page under the document lock; when the lock is not held the
+    change is queued, and of several queued changes only the latest is drawn
+    (a vehicle switched 20 times draws its figures once or twice).
     """
 
     def __init__(self, **params):
@@ -63,24 +83,40 @@ class ResultPlots(pn.viewable.Viewer):
         self.units = {}
         self.layout = pn.GridBox(ncols=2, sizing_mode="stretch_width")
         self.placeholder = pn.pane.Markdown("*Run a simulation to see the results here.*")
+        self._wanted = None      # (data, groups, placeholder text or None) still to draw
+        self._drawn_groups = ()  # groups of the figures on the page
 
-    def prepare(self, groups):
+    def prepare(self, groups, on_error=None):
         """Draw empty figures for ``groups`` (before a run), unless already drawn."""
         if self.figures and groups == self.groups:
             return
         keys = {"t"} | {s.key for g in groups for s in g.signals}
         # one row of zeros: nothing is drawn, but the axes get an initial range
-        self._build({k: [0.0] for k in sorted(keys)}, groups)
-        self.placeholder.object = "*Press Run to fill the plots.*"
+        self._request({k: [0.0] for k in sorted(keys)}, groups, "*Press Run to fill the plots.*", on_error)
 
-    def show(self, data, units, groups):
+    def show(self, data, units, groups, on_error=None):
         """Display columns from :func:`rda_app.results.plot_data`."""
         self.units = units
-        if self.figures and groups == self.groups:
+        self._request(data, groups, None, on_error)
+
+    def _request(self, data, groups, placeholder, on_error):
+        self.groups = groups
+        self._wanted = (data, groups, placeholder)
+        with_document_lock(self._draw, on_error=on_error)
+
+    def _draw(self):
+        if self._wanted is None:  # a later request already drew the latest state
+            return
+        data, groups, placeholder = self._wanted
+        self._wanted = None
+        if self.figures and groups == self._drawn_groups:
             self.source.data = data
         else:
             self._build(data, groups)
-        self.placeholder.visible = False
+        if placeholder is None:
+            self.placeholder.visible = False
+        else:
+            self.placeholder.object = placeholder
 
     def _build(self, data, groups):
         # A new source for new figures (renderers never see columns they lack);
@@ -96,7 +132,7 @@ class ResultPlots(pn.viewable.Viewer):
             else:
                 fig = _xy_figure(g, self.source)
             figs.append(fig)
-        self.groups, self.figures = groups, figs
+        self._drawn_groups, self.figures = groups, figs
         self.layout.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in figs]
 
     def __panel__(self):

@@ -5,6 +5,7 @@ import math
 import panel as pn
 
 import rda_core as rda
+from rda_app.components.errors import InputError
 
 
 class SolverSettings(pn.viewable.Viewer):
@@ -18,12 +19,12 @@ class SolverSettings(pn.viewable.Viewer):
         self.rtol = pn.widgets.FloatInput(label="rtol", value=1e-3, start=0.0, width=100)
 
     def kwargs(self):
-        """``t_final``, ``method`` and ``rtol`` for ``rda.simulate`` (ValueError names the field)."""
+        """``t_final``, ``method`` and ``rtol`` for ``rda.simulate`` (InputError names the field)."""
         out = {}
         for label, key, widget in (("Duration", "t_final", self.duration), ("rtol", "rtol", self.rtol)):
             v = widget.value
             if v is None or not math.isfinite(v) or v <= 0:
-                raise ValueError(f"{label}: must be a positive number, got {v}")
+                raise InputError(f"{label}: must be a positive number, got {v}")
             out[key] = float(v)
         out["method"] = self.method.value
         return out

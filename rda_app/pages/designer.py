@@ -8,7 +8,6 @@ sweep, and the vehicle file for download.
 """
 
 import io
-from functools import partial
 
 import panel as pn
 import param
@@ -19,7 +18,8 @@ from rda_app.components.designer_sketch import ThreeView
 from rda_app.components.designer_table import ComponentTable
 from rda_app.components.designer_tether import TetherSection
 from rda_app.components.errors import describe
-from rda_app.document import with_document_lock
+from rda_app.components.text import Message
+from rda_app.document import locked, with_document_lock
 
 pn.extension("tabulator", "katex")
 
@@ -103,8 +103,7 @@ class DesignerPage(pn.viewable.Viewer):
         self.trim_button = pn.widgets.Button(label="Add float and ballast for neutral buoyancy",
                                              css_classes=["rda-designer-trim"])
         self.trim_info = pn.pane.HTML("", css_classes=["rda-designer-trim-info"])
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["rda-designer-error"])
+        self.alert = Message(kind="danger", css_classes=["rda-designer-error"])
         self.results = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-designer-results"])
         self.sketch = ThreeView()
         self.formulas = Formulas()
@@ -113,13 +112,34 @@ class DesignerPage(pn.viewable.Viewer):
                                                 label="Download vehicle TOML", css_classes=["rda-designer-download"])
         self.open_button = pn.widgets.Button(label="Open in Simulate", color="primary",
                                              css_classes=["rda-designer-open"])
-        self.open_button.on_click(lambda _: self.open_in_simulate())
-        self.table.param.watch(lambda _: self.recalculate(), ["components", "error"])
+        self.open_button.on_click(self._on_open)
+        self.table.param.watch(self._on_change, ["components", "error"])
         for w in (self.name_input, self.water, self.rule, self.full, self.damping):
-            w.param.watch(lambda _: self.recalculate(), "value")
-        self.reset.on_click(lambda _: self.load_example())
-        self.trim_button.on_click(lambda _: self.trim())
+            w.param.watch(self._on_change, "value")
+        self.reset.on_click(self._on_reset)
+        self.trim_button.on_click(self._on_trim)
         self.recalculate()
+
+    # ------------------------------------------------------------------ callbacks (under the document lock)
+    @locked
+    def _on_change(self, event=None):
+        self.recalculate()
+
+    @locked
+    def _on_open(self, event=None):
+        self.open_in_simulate()
+
+    @locked
+    def _on_reset(self, event=None):
+        self.load_example()
+
+    @locked
+    def _on_trim(self, event=None):
+        self.trim()
+
+    def internal_error(self, exc):
+        """A callback failed unexpectedly: say so (reference id); the page stays usable."""
+        self.alert.show(describe("Vehicle designer", exc))
 
     def load_example(self):
         """Back to the RRC ROV II example design."""
@@ -131,8 +151,7 @@ class DesignerPage(pn.viewable.Viewer):
             trimmed, sol = rd.trim_design(self.design, self.trim_bg.value, (0.0, 0.0, self.trim_float_z.value),
                                           (0.0, 0.0, self.trim_ballast_z.value))
         except Exception as exc:  # noqa: BLE001
-            self.alert.object = describe("Trim", exc)
-            self.alert.visible = True
+            self.alert.show(describe("Trim", exc))
             return
         self.trim_info.object = (f"Added float {_fmt(sol.float_volume, 4)} m³ ({_fmt(sol.float_mass, 4)} kg) and "
                                  f"ballast {_fmt(sol.ballast_volume, 4)} m³ ({_fmt(sol.ballast_mass, 4)} kg).")
@@ -154,14 +173,14 @@ class DesignerPage(pn.viewable.Viewer):
             design = self.current_design()
             result = rd.calculate(design)
         except Exception as exc:  # noqa: BLE001 - shown with the component and field
-            self.alert.object = describe("Design", exc)
-            self.alert.visible = True
+            self.alert.show(describe("Design", exc))
             return
-        self.alert.visible = False
+        self.alert.clear()
         self.design, self.result = design, result
         self.tether.rho = design.rho
         self.results.object = results_html(design, result)
-        with_document_lock(partial(self.sketch.show, design.components, result.mass.cg, result.hydro.cb))
+        with_document_lock(self.sketch.show, design.components, result.mass.cg, result.hydro.cb,
+                           on_error=self.internal_error)
         self.formulas.show(design, result)
         self.recalculations += 1
 
@@ -180,8 +199,7 @@ class DesignerPage(pn.viewable.Viewer):
         try:
             return io.StringIO(self.vehicle_toml())
         except Exception as exc:  # noqa: BLE001
-            self.alert.object = describe("Vehicle file", exc)
-            self.alert.visible = True
+            self.alert.show(describe("Vehicle file", exc))
             return None
 
     def __panel__(self):

@@ -1,20 +1,22 @@
 """The Simulate page: vehicle, commands or PID, solver, Run, linked plots, CSV.
 
 All numbers come from ``rda_core``: the page collects the user's choices,
-calls :func:`rda_core.simulate` in a worker thread and displays the result.
+calls :func:`rda_core.simulate` in a worker process and displays the result.
+Every callback changes the page under the document lock
+(:mod:`rda_app.document`); text from a vehicle file is shown as text.
 """
 
 import io
-from functools import partial
 
 import panel as pn
 import param
 
 import rda_core as rda
 from rda_app import jobs
-from rda_app.document import with_document_lock
+from rda_app.document import locked, run_locked, with_document_lock
 from rda_app.components.commands import OpenLoopEditor
-from rda_app.components.errors import describe
+from rda_app.components.errors import InputError, describe
+from rda_app.components.text import Message, esc
 from rda_app.components.pid_editor import PIDEditor
 from rda_app.components.plots import ResultPlots
 from rda_app.components.solver import SolverSettings
@@ -70,8 +72,7 @@ class SimulatePage(pn.viewable.Viewer):
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=18,
                                                bar_color="primary")
         self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width")
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["rda-run-error"])
+        self.alert = Message(kind="danger", css_classes=["rda-run-error"])
         self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width")
         self.download = pn.widgets.FileDownload(callback=self._csv, filename="rda_simulation.csv",
                                                 label="Download CSV", disabled=True, color="light",
@@ -83,10 +84,11 @@ class SimulatePage(pn.viewable.Viewer):
                          "or sine (value = amplitude).</small>"), self.open_loop, sizing_mode="stretch_width")
         self.pid_card = pn.Column(self.pid, sizing_mode="stretch_width")
         self._job = None
-        self.preset.on_click(lambda _: self.apply_paper_preset())
+        self._percent = 0
+        self.preset.on_click(self._on_preset)
         self.run_button.on_click(self.run)
         self.cancel_button.on_click(lambda _: self.cancel())
-        self.mode.param.watch(lambda _: self._sync_mode(), "value")
+        self.mode.param.watch(self._on_mode, "value")
         self.picker.param.watch(self._on_vehicle, "vehicle")
         self.apply_default_scenario()
         self._sync_mode()
@@ -106,12 +108,12 @@ class SimulatePage(pn.viewable.Viewer):
             sc = rda.vehicles.default_scenario(self.picker.vehicle)
         except Exception as exc:  # noqa: BLE001 - no scenario: zero commands, default state
             self._x0 = None
-            self.scenario_note.object = f"<small>No default scenario ({exc}).</small>"
+            self.scenario_note.object = f"<small>No default scenario ({esc(exc)}).</small>"
             return
         self.open_loop.set_specs([CommandSpec("constant", float(v)) for v in sc["inputs"]])
         self.solver.duration.value = float(sc["t_final"])
         self._x0 = tuple(float(v) for v in sc["x0"])
-        self.scenario_note.object = f"<small><b>Default scenario</b>: {sc.get('description', '')}</small>"
+        self.scenario_note.object = f"<small><b>Default scenario</b>: {esc(sc.get('description', ''))}</small>"
 
     def apply_paper_preset(self):
         """The paper's example: RRC ROV II, paper PID gains, eta_d = [0.5 0 1 0 0 0], 100 s."""
@@ -128,11 +130,13 @@ class SimulatePage(pn.viewable.Viewer):
 
         Raises
         ------
-        rda_core.RDAError, ValueError
+        rda_core.RDAError
             With the field named.
         """
         if self.picker.vehicle is None:
-            raise ValueError("Vehicle: no vehicle loaded")
+            raise InputError("Vehicle: no vehicle loaded")
+        if self.picker.checking:
+            raise InputError("Vehicle: an uploaded file is still being checked")
         solver = self.solver.kwargs()
         if self.mode.value == PID:
             return SimulationSpec(self.picker.source, controller=self.pid.controller(),
@@ -147,22 +151,20 @@ class SimulatePage(pn.viewable.Viewer):
         if self.running:
             return
         try:
-            spec = self.spec()
+            spec = await run_locked(self.spec)
         except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Settings", exc))
+            await run_locked(self._fail, describe("Settings", exc))
             return
         self._job = job = jobs.Job()
-        self._set_running(True)
+        await run_locked(self._set_running, True)
         try:
             await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress)
         except rda.SimulationCancelled as exc:
-            self._fail(f"Cancelled: {exc}. The previous results are kept.", alert_type="warning")
-            return
+            await run_locked(self._fail, f"Cancelled: {exc}. The previous results are kept.", "warning")
         except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Simulation", exc))
-            return
+            await run_locked(self._fail, describe("Simulation", exc))
         finally:
-            self._set_running(False)
+            await run_locked(self._set_running, False)
 
     def cancel(self):
         """Ask the running simulation to stop."""
@@ -172,31 +174,45 @@ class SimulatePage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ helpers
     def _on_part(self, part):
         if isinstance(part, str):
-            with_document_lock(partial(self._set_csv, part))
+            with_document_lock(self._set_csv, part, on_error=self.internal_error)
         else:
-            with_document_lock(partial(self._show_result, part))
+            with_document_lock(self._show_result, part, on_error=self.internal_error)
 
     def _set_csv(self, text):
         self.csv = text
         self.download.disabled = False
 
     def _show_result(self, result):
-        self.alert.visible = False
+        self.alert.clear()
         self.result = result
         self.plots.show(result.data, result.units, result.groups)
         self.runs += 1
         s = result.summary
         self.status.object = (f'<span class="rda-run-summary" data-runs="{self.runs}">Run {self.runs}: '
-                              f'{s["vehicle"]}, {s["samples"]} samples to t = {s["t_end"]:g} s, {s["method"]}, '
+                              f'{esc(s["vehicle"])}, {s["samples"]} samples to t = {s["t_end"]:g} s, {s["method"]}, '
                               f'{s["nfev"]} evaluations, {s["wall_time"] * 1e3:.0f} ms.</span>')
         self.csv = None
         self.download.disabled = True  # until the CSV of this run arrives
 
+    @locked
     def _on_vehicle(self, event):
         self.open_loop.vehicle = event.new
         self.apply_default_scenario()
         self.prepare_plots()
 
+    @locked
+    def _on_preset(self, event=None):
+        self.apply_paper_preset()
+
+    @locked
+    def _on_mode(self, event=None):
+        self._sync_mode()
+
+    def internal_error(self, exc):
+        """A callback failed unexpectedly: say so (reference id, traceback in the log); the page stays usable."""
+        self._fail(describe("Simulate page", exc))
+
+    @locked
     def _on_load(self):
         # start the workers' forkserver once the page is shown (no-op when running);
         # it preloads the core while the user reads the page
@@ -210,23 +226,25 @@ class SimulatePage(pn.viewable.Viewer):
             plant = rda.build_plant(self.picker.vehicle, controller)
         except Exception:  # noqa: BLE001 - Run reports the problem with its field
             return
-        self.plots.prepare(plot_groups(plant, plant_units(plant)))
+        self.plots.prepare(plot_groups(plant, plant_units(plant)), on_error=self.internal_error)
 
     def _on_progress(self, fraction):
-        self.progress.value = int(round(100 * fraction))
+        percent = int(round(100 * fraction))
+        if percent != self._percent:
+            self._percent = percent
+            with_document_lock(setattr, self.progress, "value", percent, on_error=self.internal_error)
 
     def _set_running(self, running):
         self.running = running
         self.run_button.disabled = running
         self.cancel_button.disabled = not running
         if running:
+            self._percent = 0
             self.progress.value = 0
             self.status.object = '<span class="rda-status">Running...</span>'
 
     def _fail(self, message, alert_type="danger"):
-        self.alert.alert_type = alert_type
-        self.alert.object = message
-        self.alert.visible = True
+        self.alert.show(message, alert_type)
         if self.result is not None:
             self.status.object = (f'<span class="rda-run-summary" data-runs="{self.runs}">'
                                   f'Showing run {self.runs}.</span>')

@@ -30,9 +30,10 @@ def test_not_toml_and_not_utf8():
     picker = VehiclePicker()
     assert not picker.load_text("this is = = not toml", "x.toml")
     assert "not valid TOML" in picker.alert.object
-    picker.upload.filename = "binary.toml"
-    picker.upload.value = b"\xff\xfe\x00bad"
-    assert picker.alert.visible and "UTF-8" in picker.alert.object
+    # the browser refuses a file that is not UTF-8 (or too large) and says why
+    picker.upload.refused = {"serial": 1, "filename": "binary.toml", "size": 6, "reason": "not UTF-8 text"}
+    assert picker.alert.visible and "UTF-8" in picker.alert.object and "binary.toml" in picker.alert.object
+    assert picker.vehicle.name == "RRC ROV II"
 
 
 def test_good_upload_is_used_and_rerun_in_worker(page, run):
