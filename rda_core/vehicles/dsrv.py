@@ -19,6 +19,9 @@ Equations (constant surge speed U0 = 4.11 m/s, L = 5 m)::
 
 with ``M_theta = -0.156276 / U^2``, ``U = sqrt(U0^2 + w^2)``.
 
+The equations are implemented once, in the law :func:`rda_core.laws.dsrv.dsrv`
+(parameters packed by :meth:`DSRV.parameters`).
+
 Modelling choices
 -----------------
 * The coefficients look nondimensional but are used directly on the
@@ -48,6 +51,7 @@ COEFFICIENTS = MappingProxyType({
     "Z_w": -0.043938, "Z_q": -0.017455, "M_w": 0.011175, "M_q": -0.01131,
     "M_theta_U2": -0.156276, "Z_delta": 0.027695, "M_delta": -0.012797,
 })
+_NO_OUTPUT = np.zeros(0)
 
 
 class DSRV:
@@ -79,8 +83,14 @@ class DSRV:
         "equations": "linear heave-pitch equations with M_theta = -0.156276/U^2; kinematics x', z', theta'",
         "implementation": "RDA NOTES.md section 3",
     }
+    #: the block law (one definition of the dynamics; parameters: :meth:`parameters`)
+    law = "rda_core.laws.dsrv:dsrv"
     input_names = ("delta_s_c",)
     input_units = ("rad",)
+    output_names = ()
+    output_units = ()
+    #: the input is a fin command, not a force: no external-force port
+    disturbance_port = False
     L = 5.0
 
     def __init__(self, stern_plane_time_constant=None, delta_max_deg=30.0, U0=4.11):
@@ -105,6 +115,7 @@ class DSRV:
         self.state_names = ("w", "q", "x", "z", "theta") + (("delta_s",) if lag else ())
         self.state_units = ("m/s", "rad/s", "m", "m", "rad") + (("rad",) if lag else ())
         self.default_atol = (1e-6,) * len(self.state_names)
+        self._p = {}
         self._frozen = True
 
     def __setattr__(self, key, value):
@@ -133,6 +144,8 @@ class DSRV:
     def derivative(self, t, x, u, current=None):
         """State derivative for the stern-plane command ``u`` (1,) [rad].
 
+        The reference evaluation of the law :func:`rda_core.laws.dsrv.dsrv`.
+
         Parameters
         ----------
         t : float
@@ -142,37 +155,37 @@ class DSRV:
         current : Current, optional
             Must be None or zero (see the module notes).
         """
-        f = self.rhs_kernel(current)
-        return np.array(f(np.asarray(x, dtype=float).tolist(), np.asarray(u, dtype=float).ravel().tolist()))
+        from rda_core.jit import law_function
+        p = self._parameters(current)
+        n = len(self.state_names)
+        x = np.ascontiguousarray(x, dtype=float)
+        u = np.ascontiguousarray(u, dtype=float).ravel()
+        if x.shape != (n,) or u.shape != (1,):
+            raise ValueError(f"{self!r} takes {n} states and 1 command, got shapes {x.shape} and {u.shape}")
+        dx = np.empty(n)
+        law_function(self.law)(float(t), x, u, x, p, dx, _NO_OUTPUT)
+        return dx
 
-    def rhs_kernel(self, current=None):
-        """Scalar right-hand side ``f(x, u) -> list`` on lists of floats."""
+    # ------------------------------------------------------------------ block protocol
+    def parameters(self, current=None):
+        """The law's parameter vector (16,) (layout: :mod:`rda_core.laws.dsrv`), read-only.
+
+        Raises
+        ------
+        ConfigurationError
+            For a non-zero ``current``: the model has no relative-velocity form.
+        """
+        return self._parameters(current)
+
+    def _parameters(self, current):
         if current is not None and not current.is_zero:
             raise ConfigurationError("the DSRV diving model has no ocean-current input")
-        c = COEFFICIENTS
-        (m11, m12), (m21, m22) = self.M.tolist()
-        det = m11 * m22 - m12 * m21
-        U0, dmax, tc = self.U0, self.delta_max, self.time_constant
-        Zq, Zw, Zd = c["Z_q"], c["Z_w"], c["Z_delta"]
-        Mq, Mw, Md, Mt = c["M_q"], c["M_w"], c["M_delta"], c["M_theta_U2"]
-
-        def sat(d):
-            return -dmax if d < -dmax else dmax if d > dmax else d
-
-        def rhs(x, u):
-            w, q, _, _, theta = x[0:5]
-            cmd = sat(u[0])
-            delta = cmd if tc is None else sat(x[5])
-            M_theta = Mt / (U0 * U0 + w * w)
-            f1 = Zq * q + Zw * w + Zd * delta
-            f2 = Mq * q + Mw * w + M_theta * theta + Md * delta
-            sth, cth = math.sin(theta), math.cos(theta)
-            out = [(m22 * f1 - m12 * f2) / det, (m11 * f2 - m21 * f1) / det,
-                   U0 * cth + w * sth, -U0 * sth + w * cth, q]
-            if tc is not None:
-                out.append((cmd - x[5]) / tc)
-            return out
-        return rhs
-
+        if not self._p:
+            from rda_core.laws import dsrv as law
+            lag = 0.0 if self.time_constant is None else self.time_constant
+            self._p[None] = np.array([COEFFICIENTS[k] for k in law.COEFFICIENT_NAMES]
+                                     + [self.U0, self.delta_max, lag], dtype=float)
+            self._p[None].setflags(write=False)
+        return self._p[None]
 
 __all__ = ["DSRV", "COEFFICIENTS"]

@@ -4,7 +4,10 @@ Source: A. J. Healey and D. Lienard, "Multivariable sliding mode control for
 autonomous diving and steering of unmanned underwater vehicles", IEEE Journal
 of Oceanic Engineering 18(3), 1993, Table I (coefficients) and eqs. (1)-(6)
 (the six equations of motion), as restated in Fossen's MSS ``npsauv.m``
-(2024) and in NOTES.md section 3, which this module implements term by term.
+(2024) and in NOTES.md section 3, which the law
+:func:`rda_core.laws.nps_auv.nps_auv` implements term by term (its parameter
+vector, packed by :meth:`NPSAUV.parameters`, holds the coefficients, mass
+properties, actuator time constant and limits, and the current).
 
 States (17)
     ``u v w p q r`` body velocities [m/s, rad/s], ``x y z phi theta psi``
@@ -78,14 +81,18 @@ import numpy as np
 from scipy.optimize import brentq
 
 from rda_core.environment import Current
-from rda_core.kinematics import Rzyx, eta_dot_list
+from rda_core.names import STATE_NAMES as _NU_ETA_NAMES
+from rda_core.names import STATE_UNITS as _NU_ETA_UNITS
+from rda_core.names import TAU_NAMES, TAU_UNITS
 from rda_core.vehicles.schema import rigid_body_mass_matrix
 
-STATE_NAMES = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi",
-               "delta_r", "delta_s", "delta_bp", "delta_bs", "n")
-STATE_UNITS = ("m/s",) * 3 + ("rad/s",) * 3 + ("m",) * 3 + ("rad",) * 3 + ("rad",) * 4 + ("rpm",)
+STATE_NAMES = _NU_ETA_NAMES + ("delta_r", "delta_s", "delta_bp", "delta_bs", "n")
+STATE_UNITS = _NU_ETA_UNITS + ("rad",) * 4 + ("rpm",)
 INPUT_NAMES = ("delta_r_c", "delta_s_c", "delta_bp_c", "delta_bs_c", "n_c")
 INPUT_UNITS = ("rad",) * 4 + ("rpm",)
+#: the law's output: the right-hand side tau of M nu_r' = tau (see :meth:`NPSAUV.forces`)
+OUTPUT_NAMES = tuple(f"{n}_net" for n in TAU_NAMES)
+OUTPUT_UNITS = TAU_UNITS
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -119,10 +126,6 @@ COEFFICIENTS = MappingProxyType({k: v * 1e-3 for k, v in {
 }.items()})
 
 
-def _sat(value, limit):
-    return -limit if value < -limit else limit if value > limit else value
-
-
 class NPSAUV:
     """The NPS AUV II (Healey & Lienard 1993), 17 states, 5 commands.
 
@@ -150,7 +153,9 @@ class NPSAUV:
 
     Notes
     -----
-    The module docstring lists every modelling choice.  Instances are
+    The module docstring lists every modelling choice; the equations are
+    implemented once, in the law :func:`rda_core.laws.nps_auv.nps_auv`, whose
+    output is the generalised force of :meth:`forces`.  Instances are
     immutable in use: :meth:`derivative` is a pure function of its arguments.
     """
 
@@ -169,10 +174,16 @@ class NPSAUV:
         "implementation": ("as restated in T. I. Fossen, MSS toolbox npsauv.m (2024 version) and "
                            "RDA NOTES.md section 3; cross-flow pitch moment derived from the strip force"),
     }
+    #: the block law (one definition of the dynamics; parameters: :meth:`parameters`)
+    law = "rda_core.laws.nps_auv:nps_auv"
     state_names = STATE_NAMES
     state_units = STATE_UNITS
     input_names = INPUT_NAMES
     input_units = INPUT_UNITS
+    output_names = OUTPUT_NAMES
+    output_units = OUTPUT_UNITS
+    #: the inputs are commands, not forces: no external-force port
+    disturbance_port = False
     #: body DOFs the actuators act on: propeller -> u, rudder -> v, r; stern and bow planes -> w, q
     actuated_dofs = ("u", "v", "w", "q", "r")
     default_atol = (1e-6,) * 16 + (1e-3,)
@@ -229,8 +240,8 @@ class NPSAUV:
         self.input_limits = np.array([[-self.fin_limit, self.fin_limit]] * 4
                                      + [[-self.rpm_limit, self.rpm_limit]])
         self.input_limits.setflags(write=False)
+        self._params = {}
         self.trim_rpm = self.trim_propeller_rpm(self.cruise_speed)
-        self._kernels = {}
         self._frozen = True
 
     def __setattr__(self, key, value):
@@ -272,6 +283,9 @@ class NPSAUV:
     def derivative(self, t, x, u, current=None):
         """State derivative (17,) for commands ``u`` (5,) [rad, rad, rad, rad, rpm].
 
+        The reference evaluation of the law :func:`rda_core.laws.nps_auv.nps_auv`
+        (compiled; one call from Python costs a few microseconds).
+
         Parameters
         ----------
         t : float
@@ -280,22 +294,76 @@ class NPSAUV:
         u : array_like (5,)
         current : Current, optional
             Constant NED ocean current.
-        """
-        f = self.rhs_kernel(current)
-        return np.array(f(np.asarray(x, dtype=float).tolist(), np.asarray(u, dtype=float).tolist()))
 
-    def rhs_kernel(self, current=None):
-        """Scalar right-hand side ``f(x, u) -> list`` (17 derivatives) on lists of floats."""
+        Returns
+        -------
+        ndarray (17,)
+            NaN in the Euler-angle rates at theta = +-90 deg (singular attitude).
+        """
+        return self._evaluate(t, x, u, current)[0]
+
+    # ------------------------------------------------------------------ block protocol
+    def parameters(self, current=None):
+        """The law's parameter vector (157,) (layout: :mod:`rda_core.laws.nps_auv`).
+
+        Parameters
+        ----------
+        current : Current, optional
+            Constant NED ocean current (its ``v_ned`` [m/s] is packed).
+
+        Returns
+        -------
+        ndarray (157,) float64
+            Read-only (the instance keeps one per current).
+        """
+        return self._parameters(current)
+
+    def _parameters(self, current):
         if current is not None and not isinstance(current, Current):
             raise TypeError(f"current must be an rda_core.Current, got {type(current).__name__}")
-        key = None if current is None or current.is_zero else current.v_ned
-        if key not in self._kernels:
-            self._kernels[key] = self._make_kernel(key)
-        return self._kernels[key]
+        key = (0.0, 0.0, 0.0) if current is None or current.is_zero else tuple(map(float, current.v_ned))
+        p = self._params.get(key)
+        if p is None:
+            from rda_core.laws import nps_auv as law
+            p = np.concatenate([
+                [COEFFICIENTS[k] for k in law.COEFFICIENT_NAMES],
+                [self.L, self.rho, self.mass, self.W, self.B], self.r_G, self.r_B,
+                [self.Ix, self.Iy, self.Iz, self.Ixy, self.Iyz, self.Ixz,
+                 self.C_dy, self.C_dz, self.H_section, self.B_section, self.C_d0,
+                 self.actuator_time_constant, self.fin_limit, self.rpm_limit], key,
+                self.Minv.ravel()]).astype(float)
+            assert p.shape == (law.PARAMETER_COUNT,)
+            p.setflags(write=False)
+            self._params[key] = p
+        return p
 
-    # ------------------------------------------------------------------ physics
+    def _evaluate(self, t, x, u, current=None, cached=False):
+        """(dx (17,), tau (6,)) from one evaluation of the compiled law.
+
+        ``cached``: through the batched evaluator :func:`rda_core.jit.block_batch`
+        with one row, whose compiled code numba caches on disk (about 0.2 s to
+        load in a new process, against seconds to compile the law itself; each
+        call costs more).  Used by the constructor's trim.
+        """
+        from rda_core import jit
+        x = np.ascontiguousarray(x, dtype=float)
+        u = np.ascontiguousarray(u, dtype=float).ravel()
+        if x.shape != (17,) or u.shape != (5,):
+            raise ValueError(f"NPS AUV II takes 17 states and 5 commands, got shapes {x.shape} and {u.shape}")
+        p = self._parameters(current)
+        if cached:
+            dx, y = np.empty((1, 17)), np.empty((1, 6))
+            jit.block_batch(self.law)(float(t), x[None], u[None], x[None], p[None], dx, y)
+            return dx[0], y[0]
+        dx, y = np.empty(17), np.empty(6)
+        jit.law_function(self.law)(float(t), x, u, x, p, dx, y)
+        return dx, y
+
     def forces(self, x, current=None):
         """Right-hand side ``tau = tau_c + tau_h + tau_cf - g(eta)`` of ``M nu_r' = tau`` (6,).
+
+        The law's output signal (the commands do not enter tau: the fins and
+        the propeller act through their states).
 
         Parameters
         ----------
@@ -306,14 +374,13 @@ class NPSAUV:
         -------
         ndarray (6,)  [N, N, N, N m, N m, N m]
         """
-        v_ned = None if current is None or current.is_zero else current.v_ned
-        return np.array(self._tau(np.asarray(x, dtype=float).tolist(), v_ned)[0])
+        return self._evaluate(0.0, x, np.zeros(5), current)[1]
 
     def trim_propeller_rpm(self, speed):
         """Propeller speed [rpm] that holds surge ``speed`` [m/s] straight and level, fins at 0.
 
-        Solves ``u' = 0`` with :func:`scipy.optimize.brentq` on
-        [0, rpm_limit].  (Analytically ``prop = 1``, i.e.
+        Solves ``u' = 0`` (u' from the law) with :func:`scipy.optimize.brentq`
+        on [0, rpm_limit].  (Analytically ``prop = 1``, i.e.
         ``n = speed / 0.012`` rad/s: 1193.66 rpm at 1.5 m/s.)
 
         Raises
@@ -324,152 +391,17 @@ class NPSAUV:
         """
         x = np.zeros(17)
         x[0] = speed
+        zero_cmd = np.zeros(5)
 
         def udot(n_rpm):
             x[16] = n_rpm
-            return float((self.Minv @ np.array(self._tau(x.tolist(), None)[0]))[0])
+            return float(self._evaluate(0.0, x, zero_cmd, cached=True)[0][0])
 
         if not udot(0.0) < 0.0 < udot(self.rpm_limit):
             raise ValueError(f"no propeller speed within +-{self.rpm_limit:g} rpm holds {speed:g} m/s "
                              f"(the limit gives {self.rpm_limit * RPM_TO_RAD_S * 0.012:.4g} m/s)")
         return brentq(udot, 0.0, self.rpm_limit, xtol=1e-10, rtol=1e-14)
 
-    def _make_kernel(self, v_ned):
-        Minv = self.Minv.tolist()
-        inv_ta = 1.0 / self.actuator_time_constant
-        dlim, nlim = self.fin_limit, self.rpm_limit
-        tau_of = self._tau
 
-        def rhs(x, cmd):
-            tau, (ucd, vcd, wcd) = tau_of(x, v_ned)
-            nu_dot = [sum(row[j] * tau[j] for j in range(6)) for row in Minv]
-            nu_dot[0] += ucd
-            nu_dot[1] += vcd
-            nu_dot[2] += wcd
-            act = [(_sat(cmd[0], dlim) - x[12]) * inv_ta, (_sat(cmd[1], dlim) - x[13]) * inv_ta,
-                   (_sat(cmd[2], dlim) - x[14]) * inv_ta, (_sat(cmd[3], dlim) - x[15]) * inv_ta,
-                   (_sat(cmd[4], nlim) - x[16]) * inv_ta]
-            return nu_dot + eta_dot_list(x[6:12], x[0:6]) + act
-        return rhs
-
-    def _tau(self, x, v_ned):
-        """Generalised force on the relative velocity, and the current's body rate nu_c'."""
-        c = COEFFICIENTS
-        r1, r2, r3, r4, r5 = self._r[1:]
-        L, mass = self.L, self.mass
-        m_ = mass / r3
-        xG, yG, zG = self.r_G
-        Ix, Iy, Iz, Ixy, Iyz, Ixz = self.Ix, self.Iy, self.Iz, self.Ixy, self.Iyz, self.Ixz
-        u, v, w, p, q, r = x[0:6]
-        phi, theta, psi = x[9:12]
-        dlim, nlim = self.fin_limit, self.rpm_limit
-        dr, ds = _sat(x[12], dlim), _sat(x[13], dlim)
-        db2 = _sat(x[14], dlim) + _sat(x[15], dlim)
-        n = _sat(x[16], nlim) * RPM_TO_RAD_S
-
-        if v_ned is None:
-            ucd = vcd = wcd = 0.0
-        else:
-            R = Rzyx(phi, theta, psi)
-            vn, ve, vd = v_ned
-            uc = R[0, 0] * vn + R[1, 0] * ve + R[2, 0] * vd
-            vc = R[0, 1] * vn + R[1, 1] * ve + R[2, 1] * vd
-            wc = R[0, 2] * vn + R[1, 2] * ve + R[2, 2] * vd
-            # nu_c' = -omega x nu_c: a constant NED current seen from the rotating body
-            ucd, vcd, wcd = r * vc - q * wc, p * wc - r * uc, q * uc - p * vc
-            u, v, w = u - uc, v - vc, w - wc
-
-        # propulsion, in the u-multiplied forms (module docstring)
-        sgn_u = 1.0 if u >= 0.0 else -1.0
-        sgn_n = 1.0 if n > 0.0 else -1.0 if n < 0.0 else 0.0
-        pn = 0.012 * n
-        Ct1 = 0.008 * L * L / 2.0
-        u2_xprop = self.C_d0 * (sgn_u * abs(pn) * pn - u * u)            # u^2 X_prop
-        root = math.sqrt(max(u * u + sgn_u * Ct1 * abs(pn) * pn, 0.0))
-        u_eps = -u + sgn_n * (root - abs(u)) / (math.sqrt(Ct1 + 1.0) - 1.0 + 1e-10)  # u * eps
-        u2_eps = u * u_eps                                                # u^2 * eps
-
-        X_c = (r3 * (c["X_rdr"] * u * r * dr + (c["X_qds"] * ds + c["X_qdb2"] * db2) * u * q)
-               + r2 * (c["X_vdr"] * u * v * dr + (c["X_wds"] * ds + c["X_wdb2"] * db2) * u * w
-                       + (c["X_dsds"] * ds * ds + c["X_drdr"] * dr * dr) * u * u)
-               + r3 * c["X_qdsn"] * q * ds * u_eps
-               + r2 * (c["X_wdsn"] * w * ds * u_eps + c["X_dsdsn"] * ds * ds * u2_eps)
-               + r2 * u2_xprop)
-        Y_c = r2 * c["Y_dr"] * u * u * dr
-        Z_c = (r2 * u * u * (c["Z_ds"] * ds + c["Z_db2"] * db2) + r3 * c["Z_qn"] * q * u_eps
-               + r2 * (c["Z_wn"] * w * u_eps + c["Z_dsn"] * ds * u2_eps))
-        K_c = r4 * c["K_pn"] * p * u_eps + r3 * u ** 3 * c["K_prop"] + r3 * u * u * c["K_db2"] * db2
-        M_c = (r4 * c["M_qn"] * q * u_eps + r3 * (c["M_wn"] * w * u_eps + c["M_dsn"] * ds * u2_eps)
-               + r3 * u * u * (c["M_ds"] * ds + c["M_db2"] * db2))
-        N_c = r3 * u * u * c["N_prop"] + r3 * u * u * c["N_dr"] * dr
-
-        X_h = (r2 * (c["X_vv"] * v * v + c["X_ww"] * w * w)
-               + r3 * ((m_ + c["X_vr"]) * v * r + (c["X_wq"] - m_) * w * q + c["X_vp"] * v * p)
-               + r4 * ((m_ * xG / L + c["X_qq"]) * q * q + (m_ * xG / L + c["X_rr"]) * r * r
-                       - m_ * yG / L * p * q + (c["X_pr"] - m_ * zG / L) * p * r + c["X_pp"] * p * p))
-        Y_h = (r2 * (c["Y_v"] * u * v + c["Y_vw"] * v * w)
-               + r3 * (c["Y_p"] * u * p + c["Y_r"] * u * r + c["Y_vq"] * v * q + c["Y_wp"] * w * p
-                       + c["Y_wr"] * w * r)
-               + r4 * (c["Y_pq"] * p * q + c["Y_qr"] * q * r)
-               - mass * (u * r - w * p + xG * p * q - yG * (p * p + r * r) + zG * q * r))
-        Z_h = (r2 * (c["Z_w"] * w * u + c["Z_vv"] * v * v)
-               + r3 * (c["Z_q"] * u * q + c["Z_vp"] * v * p + c["Z_vr"] * v * r)
-               + r4 * (c["Z_pp"] * p * p + c["Z_pr"] * p * r + c["Z_rr"] * r * r)
-               + mass * (v * p - u * q + xG * p * r + yG * q * r - zG * (p * p + q * q)))
-        K_h = (r3 * (c["K_v"] * u * v + c["K_vw"] * v * w)
-               + r4 * (c["K_p"] * u * p + c["K_r"] * u * r + c["K_vq"] * v * q + c["K_wp"] * w * p
-                       + c["K_wr"] * w * r)
-               + r5 * (c["K_pq"] * p * q + c["K_qr"] * q * r)
-               + (Iy - Iz) * q * r - Ixy * p * r - (r * r - q * q) * Iyz + Ixz * p * q
-               - mass * (yG * (v * p - u * q) - zG * (u * r - w * p)))
-        M_h = (r3 * (c["M_uw"] * u * w + c["M_vv"] * v * v)
-               + r4 * (c["M_uq"] * u * q + c["M_vp"] * v * p + c["M_vr"] * v * r)
-               + r5 * (c["M_pp"] * p * p + c["M_pr"] * p * r + c["M_rr"] * r * r)
-               - (Iz - Ix) * p * r + Ixy * q * r - Iyz * p * q - (p * p - r * r) * Ixz
-               + mass * (xG * (v * p - u * q) - zG * (w * q - v * r)))
-        N_h = (r3 * (c["N_v"] * u * v + c["N_vw"] * v * w)
-               + r4 * (c["N_p"] * u * p + c["N_r"] * u * r + c["N_vq"] * v * q + c["N_wp"] * w * p
-                       + c["N_wr"] * w * r)
-               + r5 * (c["N_pq"] * p * q + c["N_qr"] * q * r)
-               + (Ix - Iy) * p * q + (p * p - q * q) * Ixy + Iyz * p * r - Ixz * q * r
-               - mass * (xG * (u * r - w * p) - yG * (w * q - v * r)))
-
-        # cross-flow drag, strip sum
-        dx = L / 10.0
-        half_rho_dx = 0.5 * self.rho * dx
-        cy, cz = self.C_dy * self.H_section, self.C_dz * self.B_section
-        Y_cf = Z_cf = M_cf = N_cf = 0.0
-        for k in range(11):
-            xs = -L / 2.0 + k * dx
-            a = v + xs * r
-            b = w - xs * q
-            Ucf = math.sqrt(a * a + b * b) + 1e-6
-            drag = (cy * a * a + cz * b * b) / Ucf
-            Fy = -half_rho_dx * drag * a
-            Fz = -half_rho_dx * drag * b
-            Y_cf += Fy
-            Z_cf += Fz
-            N_cf += xs * Fy
-            M_cf -= xs * Fz
-
-        # restoring forces g(eta)
-        W, B = self.W, self.B
-        xB, yB, zB = self.r_B
-        sphi, cphi = math.sin(phi), math.cos(phi)
-        sth, cth = math.sin(theta), math.cos(theta)
-        g_eta = ((W - B) * sth,
-                 -(W - B) * cth * sphi,
-                 -(W - B) * cth * cphi,
-                 -(yG * W - yB * B) * cth * cphi + (zG * W - zB * B) * cth * sphi,
-                 (zG * W - zB * B) * sth + (xG * W - xB * B) * cth * cphi,
-                 -(xG * W - xB * B) * cth * sphi - (yG * W - yB * B) * sth)
-        tau = [X_c + X_h - g_eta[0],
-               Y_c + Y_h + Y_cf - g_eta[1],
-               Z_c + Z_h + Z_cf - g_eta[2],
-               K_c + K_h - g_eta[3],
-               M_c + M_h + M_cf - g_eta[4],
-               N_c + N_h + N_cf - g_eta[5]]
-        return tau, (ucd, vcd, wcd)
-
-
-__all__ = ["NPSAUV", "COEFFICIENTS", "STATE_NAMES", "STATE_UNITS", "INPUT_NAMES", "INPUT_UNITS"]
+__all__ = ["NPSAUV", "COEFFICIENTS", "STATE_NAMES", "STATE_UNITS", "INPUT_NAMES", "INPUT_UNITS", "OUTPUT_NAMES",
+           "OUTPUT_UNITS"]
