@@ -60,7 +60,8 @@ class UncertainVehicle:
 
     def g(self, eta):
         """Restoring forces g(eta) [N, N m] of this parameter set."""
-        from rda_core.laws.vehicle import restoring
+        from rda_core.jit import cached_function
+        restoring = cached_function("rda_core.laws.vehicle:restoring", "W, B, r_G, r_B, phi, theta")
         return np.array(restoring(float(self.W), float(self.B), np.asarray(self.r_G, dtype=float),
                                   np.asarray(self.r_B, dtype=float), float(eta[3]), float(eta[4])))
 

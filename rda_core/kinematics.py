@@ -23,6 +23,12 @@ from rda_core.errors import ConfigurationError, SingularityError
 COS_THETA_MIN = 1e-3
 
 
+def _law(name, arguments):
+    """A disk-cached entry point of :mod:`rda_core.laws.kinematics` (numba is imported on first use)."""
+    from rda_core.jit import cached_function
+    return cached_function(f"rda_core.laws.kinematics:{name}", arguments)
+
+
 def ssa(angle):
     """Smallest signed angle: wrap to [-pi, pi).
 
@@ -69,7 +75,7 @@ def Rzyx(phi, theta, psi):
     ndarray, shape (3, 3)
         Orthonormal, det = +1.  ``v_ned = Rzyx(...) @ v_body``.
     """
-    from rda_core.laws.kinematics import rotation
+    rotation = _law("rotation", "phi, theta, psi")
     return np.array(rotation(float(phi), float(theta), float(psi))).reshape(3, 3)
 
 
@@ -100,7 +106,7 @@ def Tzyx(phi, theta):
     SingularityError
         If ``|cos(theta)| < COS_THETA_MIN``.
     """
-    from rda_core.laws.kinematics import attitude_transform
+    attitude_transform = _law("attitude_transform", "phi, theta")
     _check_theta(theta)
     return np.array(attitude_transform(float(phi), float(theta))).reshape(3, 3)
 
@@ -152,7 +158,7 @@ def quat_to_euler(q):
     At theta = +-90 deg roll and yaw are not separable; the returned pair then
     is one valid choice (theta exact), with no exception raised.
     """
-    from rda_core.laws.kinematics import quaternion_to_euler
+    quaternion_to_euler = _law("quaternion_to_euler", "q")
     return quaternion_to_euler(quat_normalize(q))
 
 
@@ -167,7 +173,7 @@ def quat_normalize(q):
 
 def Rquat(q):
     """Rotation matrix body->NED of a unit quaternion ``[eta, eps1, eps2, eps3]``."""
-    from rda_core.laws.kinematics import quaternion_rotation
+    quaternion_rotation = _law("quaternion_rotation", "q")
     return np.array(quaternion_rotation(np.ascontiguousarray(q, dtype=float))).reshape(3, 3)
 
 
@@ -193,7 +199,7 @@ def quat_dot(q, omega, gain=0.0):
         Normalisation feedback ``gain * (1 - q'q) q`` [1/s] that pulls a
         numerically drifting quaternion back to unit norm (0 disables it).
     """
-    from rda_core.laws.kinematics import quaternion_dot
+    quaternion_dot = _law("quaternion_dot", "q, p, qq, r, gain, out")
     out = np.empty(4)
     w = np.asarray(omega, dtype=float)
     quaternion_dot(np.ascontiguousarray(q, dtype=float), float(w[0]), float(w[1]), float(w[2]), float(gain), out)

@@ -20,9 +20,10 @@ from rda_core.names import DOF_NAMES, STATE_NAMES, STATE_UNITS, TAU_NAMES, TAU_U
 from rda_core.vehicles.schema import rigid_body_mass_matrix
 
 
-def _laws():
-    from rda_core.laws import vehicle
-    return vehicle
+def _law(name, arguments):
+    """A disk-cached entry point of :mod:`rda_core.laws.vehicle` (numba is imported on first use)."""
+    from rda_core.jit import cached_function
+    return cached_function(f"rda_core.laws.vehicle:{name}", arguments)
 
 
 def coriolis_matrix(M, nu):
@@ -41,7 +42,7 @@ def coriolis_matrix(M, nu):
     """
     M = np.ascontiguousarray(M, dtype=float)
     nu = np.ascontiguousarray(nu, dtype=float)
-    times = _laws().coriolis_times
+    times = _law("coriolis_times", "M, nu, x")
     return np.column_stack([times(M, nu, e) for e in np.eye(6)])
 
 
@@ -155,7 +156,8 @@ class MatrixVehicle:
         uu = np.zeros(self.n_thrusters + 6)
         uu[:self.n_thrusters] = u
         dx, y = np.empty(12), np.empty(6)
-        _laws().matrix_vehicle(float(t), x, uu, x, self.parameters(current), dx, y)
+        from rda_core.jit import law_function
+        law_function(self.law)(float(t), x, uu, x, self.parameters(current), dx, y)
         return dx
 
     def default_actuators(self):
@@ -191,7 +193,8 @@ class MatrixVehicle:
 
     def g(self, eta):
         """Restoring forces and moments g(eta) (eq. 11) [N, N m], (6,)."""
-        return np.array(_laws().restoring(self.W, self.B, self.r_G, self.r_B, float(eta[3]), float(eta[4])))
+        restoring = _law("restoring", "W, B, r_G, r_B, phi, theta")
+        return np.array(restoring(self.W, self.B, self.r_G, self.r_B, float(eta[3]), float(eta[4])))
 
     def tau(self, f):
         """Generalised force ``tau = T f`` [N, N m] for thruster forces f [N]."""
@@ -199,9 +202,9 @@ class MatrixVehicle:
 
     def nu_c(self, eta, current):
         """Current velocity in the body frame ``[R^T v_c, 0, 0, 0]`` [m/s]."""
-        from rda_core.laws.kinematics import rotate_back, rotation
-        R = rotation(float(eta[3]), float(eta[4]), float(eta[5]))
-        return np.concatenate([rotate_back(R, *(float(c) for c in current.v_ned)), np.zeros(3)])
+        from rda_core.kinematics import Rzyx
+        R = Rzyx(float(eta[3]), float(eta[4]), float(eta[5]))
+        return np.concatenate([R.T @ np.array(current.v_ned, dtype=float), np.zeros(3)])
 
     def nu_dot(self, eta, nu, tau, current=None):
         """Eq. (1) solved for nu' [m/s^2, rad/s^2].
@@ -215,7 +218,7 @@ class MatrixVehicle:
             Constant NED current; hydrodynamic terms then act on nu_r = nu - nu_c.
         """
         out = np.empty(6)
-        _laws().nu_dot(self.parameters(current), np.ascontiguousarray(eta, dtype=float),
+        _law("nu_dot", "p, eta, nu, tau, out")(self.parameters(current), np.ascontiguousarray(eta, dtype=float),
                        np.ascontiguousarray(nu, dtype=float), np.ascontiguousarray(tau, dtype=float), out)
         return out
 

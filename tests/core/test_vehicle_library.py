@@ -317,15 +317,16 @@ def s_inputs(v):
     return rda.vehicles.default_scenario(v)["inputs"]
 
 
-def test_nps_kernel_matches_derivative(nps):
+def test_nps_plant_kernel_matches_derivative(nps):
+    """The composed plant kernel (what simulate integrates) evaluates the same law as derivative()."""
     rng = np.random.default_rng(3)
-    f = nps.rhs_kernel()
+    f = rda.build_plant(nps).kernel()
     for _ in range(5):
         x = rng.normal(size=17) * 0.2
         x[0] += 1.5
         x[16] = 900
         u = rng.normal(size=5) * 0.1
-        np.testing.assert_array_equal(f(x.tolist(), u.tolist()), nps.derivative(0, x, u))
+        np.testing.assert_array_equal(f(0.0, x, u), nps.derivative(0, x, u))
 
 
 def test_nps_default_actuators_none(nps):

@@ -72,7 +72,7 @@ def test_coriolis_rigid_body_against_fossen_closed_form():
     np.testing.assert_allclose(veh.C_RB(nu) @ nu, C @ nu, atol=1e-12)
 
 
-@settings(max_examples=30)
+@settings(max_examples=30, deadline=None)
 @given(vec6, vec6, vec6)
 def test_fast_kernel_matches_matrix_form(eta, nu, tau):
     rov = rda.vehicles.load("rrc_rov2")
