@@ -120,6 +120,12 @@ def _force_weight(model, names):
 def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None):
     """Find a steady operating point (trim) with the body velocities held.
 
+    For an open-loop plant (vehicle + thrusters) the balance is solved in
+    force space on the vehicle alone and the forces are turned into commands
+    through the thrusters' inverse static map (``command_for_force``), the
+    thruster states being their steady state: the commands of a polynomial
+    thrust curve (BlueROV2's T200, flat near 0) then need no search.
+
     Parameters
     ----------
     model : model or Plant
@@ -158,6 +164,43 @@ def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None
         their limits).  ``exc.unbalanced`` and ``exc.forces`` hold the values.
     """
     from rda_core.errors import TrimError
+    acts = model.actuators if isinstance(model, Plant) else None
+    if acts is not None and model.controller is None and free_states is None and u_guess is None \
+            and all(hasattr(acts, a) for a in ("command_for_force", "steady_state")):
+        nv = len(model.vehicle.state_names)
+        guess = None if x_guess is None else _full_state(model, x_guess)[:nv]
+        extra = {"disturbance": model.disturbance} if getattr(model, "disturbance", None) is not None else {}
+        xv, forces, _ = _trim(Plant(model.vehicle, current=model.current, **extra), velocity, guess, None, None,
+                              check_limits=False)
+        try:
+            cmd = np.asarray(acts.command_for_force(forces), dtype=float)
+        except ValueError as exc:
+            raise TrimError(f"no trim found for {velocity or 'hover'}: the thrusters cannot give the forces "
+                            f"{np.round(forces, 4).tolist()} N ({exc})", x=None, u=None) from None
+        x = np.concatenate([xv, np.asarray(acts.steady_state(cmd), dtype=float),
+                            np.asarray(model.default_state(), dtype=float)[nv + len(acts.state_names):]])
+        _check_limits(model, cmd, velocity)
+        res = float(np.abs(_fun(model)(x, cmd)[_steady_mask(model.state_names)]).max())
+        if res > TRIM_TOL * 1e3:
+            raise TrimError(f"no trim found for {velocity or 'hover'}: the thruster commands reproduce the forces "
+                            f"only to {res:.3g}", x=x, u=cmd)
+        return x, cmd, res
+    return _trim(model, velocity, x_guess, u_guess, free_states)
+
+
+def _check_limits(model, uu, velocity, x=None):
+    from rda_core.errors import TrimError
+    lim = np.asarray(model.input_limits, dtype=float)
+    over = [(n, v, lo, hi) for n, v, (lo, hi) in zip(model.input_names, uu, lim) if not lo <= v <= hi]
+    if over:
+        label = f"steady motion {velocity}" if velocity else "hover"
+        detail = ", ".join(f"{n} = {v:.4g} (limits {lo:g} .. {hi:g})" for n, v, lo, hi in over)
+        raise TrimError(f"no trim found for {label} within the input limits: it needs {detail}", x=x, u=uu)
+
+
+def _trim(model, velocity, x_guess, u_guess, free_states, check_limits=True):
+    """find_trim on the model as it is (see there)."""
+    from rda_core.errors import TrimError
     names = tuple(model.state_names)
     velocity = dict(velocity or {})
     unknown = [k for k in velocity if k not in names]
@@ -176,18 +219,11 @@ def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None
         x[names.index(k)] = v
     n_in = len(model.input_names)
     u = np.zeros(n_in) if u_guess is None else np.asarray(u_guess, dtype=float)
-    if free_states is None:
-        free_states = [n for n in names if n not in POSITION_STATES and n not in held]
-    free_idx = [names.index(n) for n in free_states]
     f = _fun(model)
     mask = _steady_mask(names)
     steady = [n for n, m in zip(names, mask) if m]
     Mw = _force_weight(model, names)
-
-    def unpack(z):
-        xx = x.copy()
-        xx[free_idx] = z[:len(free_idx)]
-        return xx, z[len(free_idx):]
+    label = f"steady motion {velocity}" if velocity else "hover"
 
     def weighted(r):
         # velocity equations as generalised forces M nu_dot [N, N m]: well scaled, and an
@@ -197,23 +233,51 @@ def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None
             r[:6] = Mw @ r[:6]
         return r
 
-    def residual(z):
-        xx, uu = unpack(z)
-        return weighted(f(xx, uu))[mask]
+    def solve(free):
+        free_idx = [names.index(n) for n in free]
 
-    label = f"steady motion {velocity}" if velocity else "hover"
-    z0 = np.concatenate([x[free_idx], u])
-    # solved without bounds (bounded trust-region steps stall on these badly scaled
-    # problems); the input limits are checked afterwards and reported by name
-    try:
-        sol = least_squares(residual, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000)
-    except SingularityError as exc:
-        raise TrimError(f"no trim found for {label}: the search reached the Euler singularity ({exc})") from exc
-    xx, uu = unpack(sol.x)
-    r = residual(sol.x)
-    res_raw = float(np.abs(f(xx, uu)[mask]).max()) if mask.any() else 0.0
-    res = float(np.abs(r).max()) if mask.any() else 0.0
+        def unpack(z):
+            xx = x.copy()
+            xx[free_idx] = z[:len(free_idx)]
+            return xx, z[len(free_idx):]
+
+        def residual(z):
+            xx, uu = unpack(z)
+            with np.errstate(all="ignore"):
+                r = weighted(f(xx, uu))[mask]
+            # a step into overflow (a huge tilt or speed) is a bad point, not a crash
+            return np.where(np.isfinite(r), r, 1e150)
+
+        z0 = np.concatenate([x[free_idx], u])
+        # solved without bounds (bounded trust-region steps stall on these badly scaled
+        # problems); the input limits are checked afterwards and reported by name
+        try:
+            sol = least_squares(residual, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
+        except SingularityError as exc:
+            raise TrimError(f"no trim found for {label}: the search reached the Euler singularity ({exc})") \
+                from exc
+        except ValueError as exc:
+            raise TrimError(f"no trim found for {label}: the search failed ({exc})") from exc
+        xx, uu = unpack(sol.x)
+        r = residual(sol.x)
+        return xx, uu, r, (float(np.abs(r).max()) if mask.any() else 0.0)
+
+    if free_states is None:
+        free_states = [n for n in names if n not in POSITION_STATES and n not in held]
+        attitude = [n for n in ("phi", "theta") if n in free_states]
+        # first at the given (level) attitude: a fully actuated vehicle hovers level; then with
+        # roll and pitch free (a vehicle with unactuated roll/pitch trims by tilting)
+        attempts = [[n for n in free_states if n not in attitude], free_states] if attitude else [free_states]
+    else:
+        attempts = [list(free_states)]
+    results = []
+    for free in attempts:
+        results.append(solve(free))
+        if results[-1][3] <= TRIM_TOL:
+            break
+    xx, uu, r, res = results[-1]
     if res > TRIM_TOL:
+        xx, uu, r, res = results[0]  # report the imbalance at the given attitude: one clean DOF each
         units = tuple(getattr(model, "state_units", ("",) * len(names)))
         raw = f(xx, uu)
         unbalanced, forces, parts = {}, {}, []
@@ -230,14 +294,14 @@ def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None
             else:
                 unit = _RATE_UNIT.get(units[i], f"{units[i]}/s" if units[i] else "")
                 parts.append(f"{n}' = {raw[i]:+.4g} {unit} remains")
+        also = (f"; with roll and pitch free the best residual is {results[-1][3]:.3g}"
+                if len(results) > 1 else "")
         raise TrimError(f"no trim found for {label}: {'; '.join(parts)} (no input or free state can balance "
-                        f"it; inputs {np.round(uu, 4).tolist()})", unbalanced=unbalanced, forces=forces,
+                        f"it; inputs {np.round(uu, 4).tolist()}{also})", unbalanced=unbalanced, forces=forces,
                         x=xx, u=uu)
-    lim = np.asarray(model.input_limits, dtype=float)
-    over = [(n, v, lo, hi) for n, v, (lo, hi) in zip(model.input_names, uu, lim) if not lo <= v <= hi]
-    if over:
-        detail = ", ".join(f"{n} = {v:.4g} (limits {lo:g} .. {hi:g})" for n, v, lo, hi in over)
-        raise TrimError(f"no trim found for {label} within the input limits: it needs {detail}", x=xx, u=uu)
+    if check_limits:
+        _check_limits(model, uu, velocity, xx)
+    res_raw = float(np.abs(f(xx, uu)[mask]).max()) if mask.any() else 0.0
     return xx, uu, res_raw
 
 
@@ -308,14 +372,27 @@ def _full_state(model, x0):
     raise ConfigurationError(f"x0 needs {len(vehicle.state_names)} vehicle or {full.size} plant states, got {x0.size}")
 
 
+def _controlled_dofs(model):
+    """The DOFs a closed loop's controller tracks (its ``dofs``), or ()."""
+    if not isinstance(model, Plant) or model.controller is None:
+        return ()
+    bound = model.controller
+    for ctl in (getattr(bound, "pid", None), getattr(bound, "controller", None), bound):
+        dofs = getattr(ctl, "dofs", None)
+        if dofs:
+            return tuple(dofs)
+    return ()
+
+
 def default_outputs(model):
     """Default outputs: positions/attitudes of the actuated DOFs (RRC ROV II: x, y, z, psi)."""
     vehicle = model.vehicle if isinstance(model, Plant) else model
     declared = getattr(vehicle, "linear_outputs", None)
     if declared:
         return tuple(declared)
-    if isinstance(model, Plant) and model.controller is not None and hasattr(model.controller, "pid"):
-        return tuple(model.controller.pid.dofs)
+    dofs_c = _controlled_dofs(model)
+    if dofs_c:
+        return dofs_c
     dofs = getattr(vehicle, "actuated_dofs", None)
     names = model.state_names
     if dofs:
@@ -363,9 +440,8 @@ def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
     if missing:
         raise ConfigurationError(f"outputs {missing} are not states of the model ({', '.join(names)})")
     in_names = tuple(model.input_names)
-    if inputs is None and isinstance(model, Plant) and model.controller is not None \
-            and hasattr(model.controller, "pid"):
-        inputs = tuple(f"{d}_d" for d in model.controller.pid.dofs)
+    if inputs is None and _controlled_dofs(model):
+        inputs = tuple(f"{d}_d" for d in _controlled_dofs(model) if f"{d}_d" in in_names) or None
     if inputs is not None:
         idx = [in_names.index(i) for i in inputs]
         B, in_names = B[:, idx], tuple(inputs)

@@ -4,6 +4,8 @@ Only display work happens here: complex numbers split into real and imaginary
 parts, magnitudes for colours; every quantity comes from rda_core.
 """
 
+from html import escape
+
 import numpy as np
 import pandas as pd
 from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper, ColorBar
@@ -73,13 +75,47 @@ def singular_value_figure(d):
 
 
 def condition_figure(d):
-    src = ColumnDataSource({"w": d.omega, "gamma": d.condition.gamma})
-    fig = figure(title="Condition number", height=260, sizing_mode="stretch_width", x_axis_type="log",
+    cn = d.condition
+    gamma = cn.reduced if cn.rank_deficient and cn.reduced is not None else cn.gamma
+    title = ("Condition number on the reduced input space (sigma_1 / sigma_r; full G: infinite)"
+             if cn.rank_deficient else "Condition number")
+    src = ColumnDataSource({"w": d.omega, "gamma": gamma})
+    fig = figure(title=title, height=260, sizing_mode="stretch_width", x_axis_type="log",
                  y_axis_type="log", tools=TOOLS, x_axis_label="omega [rad/s]", y_axis_label="gamma [-]")
     r = fig.line("w", "gamma", source=src, line_width=2, color="#1b7fa6")
     fig.add_tools(HoverTool(renderers=[r], mode="vline", tooltips=[("omega", "@w{0.0000} rad/s"),
                                                                    ("gamma", "@gamma{0.00}")]))
     return fig
+
+
+def condition_html(d):
+    """The condition number in words: finite, or infinite with the dependency that makes it so."""
+    cn = d.condition
+    if cn.rank_deficient:
+        red = "" if cn.reduced is None else (f" On the reduced input space (the input combinations that act) it "
+                                             f"is {cn.reduced[0]:.4g} at the lowest frequency.")
+        return (f"<p><b>Condition number: infinite</b> at every frequency. {escape(cn.explanation)}.{red}</p>")
+    dc = "infinite DC gain (integrators)" if cn.dc is None else f"{cn.dc:.4g} at DC"
+    return f"<p><b>Condition number</b>: {cn.low_frequency:.4g} at the lowest frequency; {dc}.</p>"
+
+
+def notes_html(d):
+    """Warnings about rank: dependent inputs/outputs, uncontrollable/unobservable modes."""
+    items = []
+    nr = d.normal_rank
+    if nr is not None and not nr.full:
+        items.append(escape(nr.explanation) + ".")
+    for res in (d.controllability, d.observability):
+        if res.failing:
+            items.append(escape(res.summary) + ".")
+        if not res.rank_is_robust:
+            items.append(f"The {res.kind} rank is ill-determined: {res.ranks_nearby[0]} and {res.ranks_nearby[1]} "
+                         f"at tolerances {res.tol / 10:.0e} and {res.tol * 10:.0e}.")
+    if d.zeros.rank_deficient:
+        items.append(escape(d.zeros.note))
+    if not items:
+        return ""
+    return "<ul class='rda-notes'>" + "".join(f"<li>{t}</li>" for t in items) + "</ul>"
 
 
 def gershgorin_figures(d, max_discs=40):
@@ -140,20 +176,45 @@ def modes_table(d):
         "stability": ["marginal" if m.marginal else "stable" if m.stable else "UNSTABLE" for m in d.modes]})
 
 
+def _z(z):
+    return f"{z.real:.5g}{z.imag:+.5g}j" if z.imag else f"{z.real:.5g}"
+
+
 def zeros_table(d):
-    rows = [("transmission", z) for z in d.zeros.transmission] + [("decoupling", z) for z in d.zeros.decoupling]
-    return pd.DataFrame({"kind": [k for k, _ in rows],
-                         "zero [1/s]": [f"{z.real:.5g}{z.imag:+.5g}j" if z.imag else f"{z.real:.5g}" for _, z in rows]})
+    kind = "transmission (reduced model)" if d.zeros.rank_deficient else "transmission"
+    rows = [(kind, z) for z in d.zeros.transmission] + [("decoupling", z) for z in d.zeros.decoupling]
+    return pd.DataFrame({"kind": [k for k, _ in rows], "zero [1/s]": [_z(z) for _, z in rows]})
+
+
+def _lost(res):
+    return "; ".join(f"{_z(m.eigenvalue)}{f' (x{m.algebraic})' if m.algebraic > 1 else ''}: "
+                     f"{', '.join(m.combinations)} [PBH {m.pbh_ratio:.1e}]" for m in res.failing) or "none"
 
 
 def ranks_table(d):
     c, o = d.controllability, d.observability
     bw = d.bandwidth
+    nr = d.normal_rank
+    cond = d.condition
+    rank_text = "" if nr is None else f"{nr.rank} of {min(nr.n_inputs, nr.n_outputs)}"
+    if nr is not None and not nr.full:
+        rank_text += " (" + "; ".join(x.text for x in nr.input_dependencies + nr.output_dependencies) + ")"
     return pd.DataFrame({
-        "quantity": ["states", "controllable (PBH)", "observable (PBH)", "minimal order",
-                     "uncontrollable modes", "unobservable modes", "bandwidth [rad/s]", "condition number (lowest omega)"],
-        "value": [str(d.sys.nstates), str(c.rank), str(o.rank), str(d.zeros.minimal_order),
-                  "; ".join(f"{l.real:.4g}{l.imag:+.4g}j ({', '.join(s)})" for l, s, _ in c.failing) or "none",
-                  "; ".join(f"{l.real:.4g}{l.imag:+.4g}j ({', '.join(s)})" for l, s, _ in o.failing) or "none",
-                  "not reached" if bw.omega_b is None else f"{bw.omega_b:.4g}",
-                  f"{d.condition.low_frequency:.4g}"]})
+        "quantity": ["states", "controllable (staircase)", "observable (staircase)", "minimal order",
+                     "rank tolerance (relative, balanced model)", "uncontrollable modes", "unobservable modes",
+                     "normal rank of G(s)", "bandwidth [rad/s]", "condition number (lowest omega)"],
+        "value": [str(d.sys.nstates), f"{c.rank} of {c.n}", f"{o.rank} of {o.n}", str(d.zeros.minimal_order),
+                  f"{c.tol:.0e}", _lost(c), _lost(o), rank_text,
+                  "not reached" if bw.omega_b is None else f"{bw.omega_b:.6g}",
+                  "infinite (rank deficient)" if cond.rank_deficient else f"{cond.low_frequency:.4g}"]})
+
+
+def gershgorin_table(d):
+    if not d.gershgorin:
+        return None
+    return pd.DataFrame({
+        "loop": [b.loop for b in d.gershgorin],
+        "worst row ratio": [f"{b.worst_row_ratio:.6g}" for b in d.gershgorin],
+        "worst column ratio": [f"{b.worst_column_ratio:.6g}" for b in d.gershgorin],
+        "verdict": [b.verdict for b in d.gershgorin],
+        "tolerance": [f"{b.tol:.0e}" for b in d.gershgorin]})

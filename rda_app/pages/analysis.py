@@ -23,24 +23,14 @@ from rda_app.components import analysis_plots as ap
 from rda_app.components.errors import describe
 from rda_app.components.vehicle_picker import VehiclePicker
 
-PLANTS = {
-    "Vehicle + thrusters (commands)": "thrusters",
-    "Vehicle + thrusters + allocation (force demand)": "allocation",
-    "Vehicle alone (thruster forces)": "vehicle",
-    "Closed loop with the paper's PID (set point)": "pid",
-}
-POINTS = {"Default scenario": "default", "Hover trim": "hover", "Steady surge speed": "surge"}
+#: every plant kind and its label (the page offers only those of rda.analysis.plant_kinds(vehicle))
+PLANTS = {label: kind for kind, label in rda.analysis.plants.PLANT_LABELS.items()}
+POINTS = {label: key for key, label in rda.analysis.plants.POINT_LABELS.items()}
 
 
 def build_plant(vehicle, kind):
-    """The plant of a page choice (composition through rda_core's public API)."""
-    if kind == "vehicle":
-        return rda.build_plant(vehicle, actuators=None)
-    if kind == "allocation":
-        return rda.build_plant(vehicle, controller=rda.control.Allocation())
-    if kind == "pid":
-        return rda.build_plant(vehicle, controller=rda.control.PID.paper())
-    return rda.build_plant(vehicle)
+    """The plant of a page choice (rda.analysis.build_analysis_plant)."""
+    return rda.analysis.build_analysis_plant(vehicle, kind)
 
 
 def compute(vehicle, kind, point, surge_speed):
@@ -89,7 +79,31 @@ class AnalysisPage(pn.viewable.Viewer):
         self.tabs = None
         self.button.on_click(self.run)
         self.point.param.watch(lambda e: setattr(self.speed, "visible", e.new == "surge"), "value")
+        self.picker.param.watch(lambda e: self._offer(), "vehicle")
+        self.plant.param.watch(lambda e: self._offer_points(), "value")
         self.speed.visible = False
+        self._offer()
+
+    def _offer(self):
+        """Only the plants that exist for the chosen vehicle (rda.analysis.plant_kinds)."""
+        vehicle = self.picker.vehicle
+        kinds = rda.analysis.plant_kinds(vehicle) if vehicle is not None else rda.analysis.plants.PLANT_LABELS
+        options = {label: kind for kind, label in kinds.items()}
+        keep = self.plant.value if self.plant.value in kinds else next(iter(kinds))
+        self.plant.options = options
+        self.plant.value = keep
+        self._offer_points()
+
+    def _offer_points(self):
+        """Only the operating points that exist for the vehicle and plant."""
+        vehicle = self.picker.vehicle
+        if vehicle is None:
+            return
+        points = rda.analysis.operating_points(vehicle, self.plant.value)
+        keep = self.point.value if self.point.value in points else "default"
+        self.point.options = {label: key for key, label in points.items()}
+        self.point.value = keep
+        self.speed.visible = keep == "surge"
 
     async def run(self, event=None):
         """Linearise and analyse off the event loop; errors leave the last dashboard in place."""
@@ -111,10 +125,14 @@ class AnalysisPage(pn.viewable.Viewer):
         self.dashboard = dash
         self.runs += 1
         sys = dash.sys
+        units = dash.input_units or ("",) * sys.ninputs
+        inputs = ", ".join(f"{n} [{u}]" if u else n for n, u in zip(sys.input_labels, units))
         self.status.object = (f'<span class="rda-analysis-summary" data-runs="{self.runs}">{sys.nstates} states, '
-                              f'inputs {", ".join(sys.input_labels)}; outputs {", ".join(sys.output_labels)}; '
+                              f'inputs {inputs}; outputs {", ".join(sys.output_labels)}; '
                               f'computed in {seconds * 1e3:.0f} ms.</span>')
+        notes = ap.notes_html(dash)
         modes = pn.Column(
+            pn.pane.HTML(notes, css_classes=["rda-analysis-notes"], sizing_mode="stretch_width"),
             explained(ap.pole_zero_figure(dash), "pzmap"),
             pn.Row(self._table(ap.modes_table(dash), "Modes"),
                    pn.Column(self._table(ap.ranks_table(dash), "Ranks and bandwidth"),
@@ -124,12 +142,14 @@ class AnalysisPage(pn.viewable.Viewer):
         frequency = pn.Column(
             explained(ap.singular_value_figure(dash), "sv"),
             pn.pane.HTML(f"<p><b>Bandwidth</b> ({dash.bandwidth.kind}): "
-                         f"{'not reached' if dash.bandwidth.omega_b is None else f'{dash.bandwidth.omega_b:.4g} rad/s'}"
+                         f"{'not reached' if dash.bandwidth.omega_b is None else f'{dash.bandwidth.omega_b:.6g} rad/s'}"
                          f" &mdash; {dash.bandwidth.definition}.</p>"),
+            pn.pane.HTML(ap.condition_html(dash), css_classes=["rda-condition"]),
             explained(ap.condition_figure(dash), "cond"), sizing_mode="stretch_width")
         coupling = pn.Column(sizing_mode="stretch_width")
         g = ap.gershgorin_figures(dash)
         if g is not None:
+            coupling.append(self._table(ap.gershgorin_table(dash), "Diagonal dominance"))
             coupling.append(pn.Column(pn.GridBox(*[pn.pane.Bokeh(f) for f in g], ncols=3),
                                       pn.pane.HTML(f'<p class="rda-explain">{ap.EXPLAIN["gershgorin"]}</p>'),
                                       sizing_mode="stretch_width"))
@@ -156,13 +176,14 @@ class AnalysisPage(pn.viewable.Viewer):
         """A self-contained HTML report (Bokeh and its JavaScript inlined)."""
         d = self.dashboard
         parts = [Div(text=f"<h1>RDA analysis: {getattr(self.picker.vehicle, 'name', '')}</h1>"
-                          f"<p>{self.status.object}</p>")]
+                          f"<p>{self.status.object}</p>{ap.notes_html(d)}<p>{ap.condition_html(d)}</p>")]
         for key, fig in (("pzmap", ap.pole_zero_figure(d)), ("sv", ap.singular_value_figure(d)),
                          ("cond", ap.condition_figure(d)), ("gershgorin", _grid(ap.gershgorin_figures(d))),
                          ("rga", ap.rga_figure(d)), ("coupling", ap.coupling_figure(d))):
             if fig is not None:
                 parts += [fig, Div(text=f"<p>{ap.EXPLAIN[key]}</p>")]
-        tables = "".join(t.to_html(index=False) for t in (ap.modes_table(d), ap.ranks_table(d), ap.zeros_table(d)))
+        tables = "".join(t.to_html(index=False) for t in (ap.modes_table(d), ap.ranks_table(d), ap.zeros_table(d),
+                                                         ap.gershgorin_table(d)) if t is not None)
         parts.append(Div(text=tables))
         # a Document of its own: file_html would otherwise consult the session's curdoc
         doc = Document()

@@ -17,6 +17,7 @@ from rda_core.analysis._common import as_statespace, default_omega
 from rda_core.analysis.frequency import bandwidth, condition_number, rga, singular_values
 from rda_core.analysis.gershgorin import coupling_discs, gershgorin_bands
 from rda_core.analysis.modes import modes
+from rda_core.analysis.rank import normal_rank
 from rda_core.analysis.structure import controllability, observability
 from rda_core.analysis.zeros import transmission_zeros
 
@@ -39,6 +40,8 @@ class Dashboard:
     gershgorin : list of GershgorinBand or None (non-square)
     rga : ndarray (n, ny, nu) complex or None (non-square)
     coupling : CouplingDiscs or None (not a matrix vehicle)
+    normal_rank : NormalRank  rank of G(s) and the dependent inputs/outputs
+    input_units : tuple of str  units of the inputs (and of u0)
     """
 
     sys: object
@@ -55,6 +58,8 @@ class Dashboard:
     gershgorin: object
     rga: object
     coupling: object
+    normal_rank: object = None
+    input_units: tuple = ()
 
     def matrices(self):
         """The state-space matrices with their row and column labels."""
@@ -75,9 +80,26 @@ class Dashboard:
         doc["poles"] = [[m.pole.real, m.pole.imag, m.wn, m.zeta, list(m.states)] for m in self.modes]
         doc["transmission_zeros"] = [[z.real, z.imag] for z in self.zeros.transmission]
         doc["decoupling_zeros"] = [[z.real, z.imag] for z in self.zeros.decoupling]
+        doc["input_units"] = list(self.input_units)
         doc["controllable_rank"] = self.controllability.rank
         doc["observable_rank"] = self.observability.rank
+        doc["minimal_order"] = self.zeros.minimal_order
+        doc["rank_tolerance"] = self.controllability.tol
+        for key, res in (("uncontrollable_modes", self.controllability), ("unobservable_modes", self.observability)):
+            doc[key] = [{"eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag], "algebraic": m.algebraic,
+                         "geometric": m.geometric, "states": list(m.states), "combinations": list(m.combinations),
+                         "pbh_ratio": m.pbh_ratio} for m in res.failing]
+        nr = self.normal_rank
+        if nr is not None:
+            doc["normal_rank"] = {"rank": nr.rank, "inputs": nr.n_inputs, "outputs": nr.n_outputs,
+                                  "dependencies": [d.text for d in nr.input_dependencies + nr.output_dependencies],
+                                  "explanation": nr.explanation}
+        doc["zeros_note"] = self.zeros.note
+        doc["condition_number_low_frequency"] = self.condition.low_frequency
         doc["bandwidth"] = {"omega_b": self.bandwidth.omega_b, "definition": self.bandwidth.definition}
+        if self.gershgorin is not None:
+            doc["gershgorin"] = [{"loop": b.loop, "worst_ratio": b.worst_ratio, "verdict": b.verdict,
+                                  "tol": b.tol} for b in self.gershgorin]
         return json.dumps(doc, allow_nan=True)
 
     def to_csv(self):
@@ -113,10 +135,12 @@ def analyse(system, vehicle=None, omega=None):
     coupling = None
     if vehicle is not None and all(hasattr(vehicle, a) for a in ("M", "C", "D")):
         coupling = coupling_discs(vehicle)
+    nrank = normal_rank(sys)
+    units = tuple(getattr(system, "input_units", ()) or ())
     return Dashboard(
         sys=sys, x0=getattr(system, "x0", None), u0=getattr(system, "u0", None), omega=omega,
-        modes=modes(sys), zeros=transmission_zeros(sys), controllability=controllability(sys),
+        modes=modes(sys), zeros=transmission_zeros(sys, nrank=nrank), controllability=controllability(sys),
         observability=observability(sys), singular_values=singular_values(sys, omega),
-        condition=condition_number(sys, omega), bandwidth=bandwidth(sys, omega),
+        condition=condition_number(sys, omega, nrank=nrank), bandwidth=bandwidth(sys, omega, nrank=nrank),
         gershgorin=gershgorin_bands(sys, omega)[1] if square else None,
-        rga=rga(sys, omega)[1] if square else None, coupling=coupling)
+        rga=rga(sys, omega)[1] if square else None, coupling=coupling, normal_rank=nrank, input_units=units)
