@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[2]
 #: Files whose raise statements must all be RDAError subclasses (the vehicle-file and design
 #: side of issue 13.5; the kernel redesign covers model, simulation, thrusters, control, analysis).
 HARDENED = ["rda_core/vehicles/schema.py", "rda_core/vehicles/__init__.py", "rda_core/vehicles/scenarios.py",
-            "rda_core/environment.py", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "rda_core/design").glob("*.py"))]
+            "rda_core/environment.py",
+            *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "rda_core/design").glob("*.py"))]
 
 PLAIN = re.compile(r"raise (ValueError|TypeError|KeyError|IndexError|RuntimeError|ArithmeticError|"
                    r"OverflowError|ZeroDivisionError|AttributeError|LookupError|Exception)\(")

@@ -219,7 +219,7 @@ def test_analysis_bad_arguments_awaiting_redesign(rov, lin, call, name):
 def test_analysis_refuses_bad_order_and_kind(lin):
     import rda_core.analysis as analysis
     for order in (0, 100, 2.5, True):
-        _assert_named_error(lambda: analysis.balanced_reduction(lin.sys, order), "order")
+        _assert_named_error(lambda order=order: analysis.balanced_reduction(lin.sys, order), "order")
     _assert_named_error(lambda: analysis.bandwidth(lin.sys, kind="foo"), "kind")
     _assert_named_error(lambda: analysis.analyse(5), "StateSpace")
 

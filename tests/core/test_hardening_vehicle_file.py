@@ -17,11 +17,12 @@ from hypothesis import strategies as st
 import rda_core as rda
 from rda_core.errors import RDAError, VehicleFileError
 from rda_core.vehicles import schema
-from rda_core.vehicles.schema import (BOUNDS, MAX_DEPTH, MAX_ENTRIES, MAX_FILE_BYTES, MAX_THRUSTERS, parse)
+from rda_core.vehicles.schema import BOUNDS, MAX_DEPTH, MAX_ENTRIES, MAX_FILE_BYTES, MAX_THRUSTERS, parse
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE = tomllib.loads(rda.vehicles.builtin_path("rrc_rov2").read_text())
-SETTINGS = settings(max_examples=int(os.environ.get("RDA_HYPOTHESIS_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=int(os.environ.get("RDA_HYPOTHESIS_EXAMPLES", 60)), deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 
 def _data(**changes):
