@@ -64,6 +64,7 @@ class Message(pn.viewable.Viewer):
     text = param.String(default="")
     kind = param.Selector(default="danger", objects=list(KINDS))
     visible = param.Boolean(default=False)
+    shown = param.Integer(default=0, doc="Messages shown so far (``data-shown`` on the page, for tests).")
 
     def __init__(self, text="", kind="danger", css_classes=(), visible=None, **params):
         super().__init__(text=text or "", kind=kind,
@@ -73,16 +74,17 @@ class Message(pn.viewable.Viewer):
 
     def _html(self):
         role = ' role="alert"' if self.kind in ("danger", "warning") else ""
-        return f'<div class="rda-message rda-message-{self.kind}"{role}>{esc(self.text)}</div>'
+        return (f'<div class="rda-message rda-message-{self.kind}" data-shown="{self.shown}"{role}>'
+                f'{esc(self.text)}</div>')
 
-    @param.depends("text", "kind", "visible", watch=True)
+    @param.depends("text", "kind", "visible", "shown", watch=True)
     def _render(self):
         self.pane.object = self._html()
         self.pane.visible = self.visible
 
     def show(self, text, kind=None):
         """Show ``text`` (as text)."""
-        self.param.update(text=str(text), kind=kind or self.kind, visible=True)
+        self.param.update(text=str(text), kind=kind or self.kind, visible=True, shown=self.shown + 1)
 
     def clear(self):
         """Hide the message."""
