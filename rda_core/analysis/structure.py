@@ -54,6 +54,9 @@ from rda_core.analysis.modes import MARGINAL_TOL
 STAIRCASE_TOL = 1e-7
 #: Factor by which the tolerance is moved up and down to check that the rank is well determined.
 ROBUSTNESS_FACTOR = 10.0
+#: A rank is also well determined when every lost mode's PBH ratio is this factor below the
+#: smallest PBH ratio of the modes kept (a clear gap between lost and kept).
+SEPARATION = 1e3
 #: Eigenvalues closer than this (relative to max(1, |lambda|)) are one repeated eigenvalue.
 CLUSTER_TOL = 1e-6
 #: Kept for compatibility: the PBH ratio below which a direction counts as lost.
@@ -67,8 +70,8 @@ class LostMode:
     Attributes
     ----------
     eigenvalue : complex  [1/s] (of a complex pair, the member with Im >= 0)
-    algebraic : int  uncontrollable (unobservable) copies of it (2 for a complex pair counts
-        the pair as 2 states)
+    algebraic : int  states lost at this eigenvalue: its uncontrollable (unobservable) copies,
+        with those of the conjugate for a complex pair (a simple complex pair counts 2)
     geometric : int  independent PBH directions lost (<= algebraic)
     states : tuple of str  states of the input-free (unseen) direction
     combinations : tuple of str  the directions as combinations of states, e.g. ``"v1 - v2"``
@@ -107,8 +110,9 @@ class PBHResult:
     full_rank : bool  rank == n
     failing : list of LostMode  the uncontrollable (unobservable) modes
     tol : float  relative rank tolerance used
-    rank_is_robust : bool  the same rank at tol / ROBUSTNESS_FACTOR and tol * ROBUSTNESS_FACTOR
-    ranks_nearby : tuple of int  those two ranks
+    rank_is_robust : bool  the same rank at tol / ROBUSTNESS_FACTOR and tol * ROBUSTNESS_FACTOR, or
+        the lost modes' PBH ratios at least SEPARATION below the kept modes' smallest (a clear gap)
+    ranks_nearby : tuple of int  the ranks at tol / ROBUSTNESS_FACTOR and tol * ROBUSTNESS_FACTOR
     pbh_margin : float  smallest PBH ratio among the modes found controllable (observable):
         how close the nearest one is to losing rank (inf when there is none)
     weakest : complex or None  the eigenvalue where ``pbh_margin`` is reached
@@ -196,6 +200,8 @@ def _combination(vec, names, share=0.1, max_terms=8):
     v = vec / vec[k]
     order = [i for i in np.argsort(-np.abs(v)) if abs(v[i]) >= share]
     shown = sorted(order[:max_terms])
+    if shown and v[shown[0]] < 0:
+        v = -v  # a direction has no sign: lead with a positive term
     terms = []
     for i in shown:
         name, c = names[i], float(v[i])
@@ -217,9 +223,12 @@ def _sparse_basis(Q):
 
 
 def _selector(lam, tol):
-    """Schur ``sort`` callable selecting lam and its conjugate (one argument only: scipy
-    passes (re, im) to callables that accept two)."""
-    return lambda x: bool(abs(x - lam) <= tol or abs(x - lam.conjugate()) <= tol)
+    """Real-Schur ``sort`` callable selecting lam and its conjugate (scipy passes the real and
+    imaginary parts as two arguments to a real Schur form's callable)."""
+    def select(re, im):
+        x = complex(re, im)
+        return bool(abs(x - lam) <= tol or abs(x - lam.conjugate()) <= tol)
+    return select
 
 
 def _lost_modes(Ab, Mb, nc, Z, Ac, names, to_model, kind, tol):
@@ -246,7 +255,7 @@ def _lost_modes(Ab, Mb, nc, Z, Ac, names, to_model, kind, tol):
         basis = to_model(Z[:, nc:] @ W)
         s = svdvals(stack(lam * np.eye(n) - Ab)) / scale
         s = np.sort(s)
-        algebraic = len(idx)
+        algebraic = int(k)  # states lost: copies of lambda, and of its conjugate for a complex pair
         geometric = int(min(algebraic, max(1, np.sum(s < tol))))
         # a complex pair is named by the real basis of its (2-dimensional per copy) subspace
         sb = _sparse_basis(basis)
@@ -329,8 +338,10 @@ def _test(system, kind, tol):
     nearby = (staircase(*pair, tol=tol / ROBUSTNESS_FACTOR)[0], staircase(*pair, tol=tol * ROBUSTNESS_FACTOR)[0])
     lost = _lost_modes(Ab, Mb, nc, Z, Ac, names, to_model, kind, tol)
     margin, weakest = _pbh_margin(Ab, Mb, lost, kind)
+    worst_lost = max((m.pbh_ratio for m in lost), default=0.0)
+    separated = bool(lost) and worst_lost * SEPARATION < margin
     return PBHResult(kind=kind, n=n, rank=nc, full_rank=nc == n, failing=lost, tol=tol,
-                     rank_is_robust=nearby[0] == nc == nearby[1], ranks_nearby=nearby,
+                     rank_is_robust=(nearby[0] == nc == nearby[1]) or separated, ranks_nearby=nearby,
                      pbh_margin=margin, weakest=weakest, gramian_singular_values=_gramian_sv(A, B, C, kind))
 
 
