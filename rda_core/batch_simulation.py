@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError
+from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError, UnknownSignalError
 from rda_core.jit import etdrk4_coefficients
 from rda_core.model import Plant
 from rda_core.names import ETA_NAMES, NU_NAMES
@@ -116,7 +116,7 @@ class BatchResult:
 
     def __getitem__(self, name):
         if name not in self._index:
-            raise KeyError(f"no state {name!r}; available: {', '.join(self.state_names)}")
+            raise UnknownSignalError(f"no state {name!r}; available: {', '.join(self.state_names)}")
         return self.x[:, :, self._index[name]]
 
     def units(self, name):

@@ -129,3 +129,10 @@ class RiccatiError(ConfigurationError):
     def __init__(self, message, residual=None):
         self.residual = residual
         super().__init__(message)
+
+
+class UnknownSignalError(RDAError, KeyError):
+    """A result was asked for a signal it does not have (the message lists those it has)."""
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""

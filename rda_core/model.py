@@ -27,6 +27,12 @@ and, by role:
 * controller: ``bind(vehicle, actuators)`` returns the bound block, with
   ``initial_state()`` and ``setpoint_names``/``setpoint_units`` (its input).
 
+A plain model of a user's (any object with ``state_names``, ``input_names``,
+``default_state()`` and ``derivative(t, x, u)`` but no ``law``) can be
+simulated and linearised on its own: the plant then calls its
+``derivative`` from Python.  Composition with actuators or a controller,
+and batched runs, need compiled laws.
+
 Block states are ODE states of the plant, never attributes, because adaptive
 solvers evaluate trial points and reject steps.  Signals that are not states
 (commands, forces, tau) are recomputed from accepted states by
@@ -84,6 +90,15 @@ class Plant:
                 f"actuators produce {len(actuators.output_names)} outputs but the vehicle "
                 f"{getattr(vehicle, 'name', '')!r} takes {len(vehicle.input_names)} inputs")
         self.controller = controller.bind(vehicle, actuators) if controller is not None else None
+        if not hasattr(vehicle, "law"):
+            if actuators is not None or self.controller is not None or self.external_force:
+                raise ConfigurationError(
+                    f"{getattr(vehicle, 'name', type(vehicle).__name__)!r} has no compiled law (rda_core.laws): "
+                    "it can be simulated on its own, not with actuators, a controller or an external force")
+            self.wiring = None
+            n = len(vehicle.state_names)
+            self.slices = (slice(0, n), slice(n, n), slice(n, n))
+            return
         n_cmd = len(self.command_source.input_names)
         if self.controller is not None and len(self.controller.output_names) != n_cmd:
             raise ConfigurationError(f"the controller gives {len(self.controller.output_names)} commands, "
@@ -116,7 +131,8 @@ class Plant:
 
     @property
     def default_atol(self):
-        return tuple(a for b in self.blocks for a in b.default_atol)
+        return tuple(a for b in self.blocks
+                     for a in getattr(b, "default_atol", (1e-6,) * len(b.state_names)))
 
     @property
     def command_source(self):
@@ -160,6 +176,8 @@ class Plant:
 
     def parameters(self):
         """The blocks' parameter vectors ``(pv, pa, pc)`` (empty for an absent block)."""
+        if self.wiring is None:
+            return _EMPTY, _EMPTY, _EMPTY
         pv = self.vehicle.parameters(self.current) if self.current is not None else self.vehicle.parameters()
         pa = self.actuators.parameters() if self.actuators is not None else _EMPTY
         pc = self.controller.parameters() if self.controller is not None else _EMPTY
@@ -168,10 +186,16 @@ class Plant:
     # ------------------------------------------------------------------ evaluators
     def kernels(self):
         """The compiled kernel module of this plant's structure (see :mod:`rda_core.jit`)."""
+        if self.wiring is None:
+            raise ConfigurationError(f"{getattr(self.vehicle, 'name', type(self.vehicle).__name__)!r} has no "
+                                     "compiled law: batched evaluation needs one (rda_core.laws)")
         return jit.plant_kernels(self.wiring)
 
     def kernel(self):
         """Single-state right-hand side ``f(t, x, r) -> ndarray`` (x, r float64 arrays)."""
+        if self.wiring is None:
+            derivative = self.vehicle.derivative
+            return lambda t, x, r: np.asarray(derivative(t, x, r), dtype=float)
         rhs = self.kernels().rhs
         pv, pa, pc = self.parameters()
         n, n_sig = self.wiring.n_states, self.wiring.n_sig
@@ -227,6 +251,8 @@ class Plant:
         t = np.ascontiguousarray(t, dtype=float)
         X = np.ascontiguousarray(X, dtype=float).reshape(len(t), -1)
         U = np.ascontiguousarray(U, dtype=float).reshape(len(t), -1)
+        if self.wiring is None:
+            return {"commands": U, "inputs": U}
         SIG = np.empty((len(t), self.wiring.n_sig))
         pv, pa, pc = self.parameters()
         self.kernels().signals(t, X, U, pv, pa, pc, SIG)

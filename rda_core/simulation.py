@@ -19,7 +19,9 @@ from functools import cached_property
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError, SingularityError
+from rda_core import arguments as A
+from rda_core.errors import (ConfigurationError, SimulationCancelled, SimulationError, SingularityError,
+                             UnknownSignalError)
 from rda_core.kinematics import COS_THETA_MIN
 from rda_core.model import Plant
 
@@ -30,8 +32,17 @@ METHODS = SOLVE_IVP_METHODS + ("RK4",)
 DIVERGENCE_LIMIT = 1e8
 #: longest simulation accepted [s] (about 115 days; longer runs are almost surely a typo)
 MAX_T_FINAL = 1e7
+#: shortest simulation accepted [s] (shorter runs are below any solver's useful step)
+MIN_T_FINAL = 1e-6
 #: smallest rtol accepted: scipy silently raises smaller values to 100 * machine epsilon
 MIN_RTOL = 100 * np.finfo(float).eps
+#: largest rtol accepted (a relative tolerance above 10 % gives no accuracy at all)
+MAX_RTOL = 0.1
+#: most output points and most fixed RK4 steps of one run
+MAX_POINTS = 1_000_001
+MAX_STEPS = 1e8
+#: largest magnitude of an input or initial state (no vehicle commands or reaches 1e9 of anything)
+MAX_MAGNITUDE = 1e9
 
 
 def build_plant(model, controller=None, actuators="default", current=None, disturbance=None):
@@ -79,14 +90,14 @@ def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
         base, constant = (lambda t: const), True
     elif callable(value):
         def base(t):
-            out = np.asarray(value(t), dtype=float).reshape(-1)
+            out = A.array(f"the {name} function's value", value(t), bound=MAX_MAGNITUDE).reshape(-1)
             if out.shape != (n,):
                 raise ConfigurationError(f"the {name} function must return {n} values, got {out.shape[0]}")
             return out
         base(0.0)
         constant = False
     else:
-        arr = np.asarray(value, dtype=float).reshape(-1)
+        arr = A.array(name, value, bound=MAX_MAGNITUDE).reshape(-1)
         if arr.shape != (n,):
             raise ConfigurationError(f"{name} needs {n} values ({', '.join(plant.input_names[:n])}), "
                                      f"got {arr.shape[0]}")
@@ -165,22 +176,31 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
     ConfigurationError
         Inconsistent arguments.
     """
-    if not (isinstance(t_final, (int, float)) and math.isfinite(t_final) and t_final > 0):
-        raise ConfigurationError(f"t_final must be a positive number of seconds, got {t_final!r}")
-    if t_final > MAX_T_FINAL:
-        raise ConfigurationError(f"t_final = {t_final:g} s is longer than the {MAX_T_FINAL:g} s RDA accepts")
-    if method not in METHODS:
+    t_final = A.real("t_final", t_final, low=MIN_T_FINAL, high=MAX_T_FINAL, unit="s")
+    if not isinstance(method, str) or method not in METHODS:
         raise ConfigurationError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
-    if not (rtol >= MIN_RTOL):
-        raise ConfigurationError(f"rtol must be >= {MIN_RTOL:.3g} (the integrators' floor), got {rtol}")
+    rtol = A.real("rtol", rtol, low=MIN_RTOL, high=MAX_RTOL)
+    max_step = A.real("max_step", max_step, low=0.0, low_open=True, allow_inf=True, unit="s")
+    progress = A.callback("progress", progress)
+    cancel = A.callback("cancel", cancel, "is_set")
+    if method == "RK4":
+        dt = A.real("dt", dt, low=0.0, low_open=True, unit="s")
+        if t_final / dt > MAX_STEPS:
+            raise ConfigurationError(f"dt = {dt:g} s needs {t_final / dt:.3g} RK4 steps over {t_final:g} s; "
+                                     f"RDA takes at most {MAX_STEPS:g}: choose dt >= {t_final / MAX_STEPS:.3g} s")
     plant = build_plant(model, controller, actuators, current, disturbance)
     names = plant.state_names
     y0 = _initial_state(plant, x0)
     u_of, _ = _input_function(plant, inputs, setpoint, t_final, disturbance)
     t_eval = _output_times(t_final, t_eval, n_points)
-    atol = np.asarray(plant.default_atol if atol is None else atol, dtype=float)
-    if atol.ndim and atol.shape != (len(names),):
-        raise ConfigurationError(f"atol needs one value per state ({len(names)}), got {atol.shape[0]}")
+    if atol is None:
+        atol = np.asarray(plant.default_atol, dtype=float)
+    else:
+        atol = A.array("atol", atol)
+        if atol.ndim and atol.shape != (len(names),):
+            raise ConfigurationError(f"atol needs one value per state ({len(names)}), got {atol.shape[0]}")
+        if np.any(atol <= 0):
+            raise ConfigurationError(f"atol must be > 0, got {atol.tolist()}")
 
     kernel = plant.kernel()
     state = {"next": 0.0, "nfev": 0}
@@ -223,7 +243,7 @@ def _initial_state(plant, x0):
     full = plant.default_state()
     if x0 is None:
         return full
-    x0 = np.asarray(x0, dtype=float).reshape(-1)
+    x0 = A.array("x0", x0, bound=MAX_MAGNITUDE).reshape(-1)
     nv = len(plant.vehicle.state_names)
     if x0.shape[0] == nv:
         full[:nv] = x0
@@ -239,20 +259,19 @@ def _initial_state(plant, x0):
 
 def _output_times(t_final, t_eval, n_points):
     if t_eval is not None:
-        t_eval = np.asarray(t_eval, dtype=float)
+        t_eval = A.array("t_eval", t_eval)
         if t_eval.ndim != 1 or t_eval.size < 2 or np.any(np.diff(t_eval) <= 0) \
                 or t_eval[0] < 0 or t_eval[-1] > t_final:
             raise ConfigurationError("t_eval must be increasing times within [0, t_final]")
         return t_eval
     if n_points is None:
         n_points = int(min(max(101, round(t_final / 0.1) + 1), 5001))
-    return np.linspace(0.0, float(t_final), int(n_points))
+    n_points = A.count("n_points", n_points, 2, MAX_POINTS)
+    return np.linspace(0.0, float(t_final), n_points)
 
 
 def _rk4(fun, y0, t_eval, dt):
     """Classical RK4 with steps <= dt that land on every output time."""
-    if not dt > 0:
-        raise ConfigurationError(f"dt must be > 0, got {dt}")
     y = np.array(y0, dtype=float)
     t = float(t_eval[0])
     out = [y.copy()]
@@ -397,14 +416,14 @@ class SimulationResult:
         for n, _, arr in self.columns():
             if n == name:
                 return arr
-        raise KeyError(f"no signal {name!r}; available: {', '.join(n for n, _, _ in self.columns())}")
+        raise UnknownSignalError(f"no signal {name!r}; available: {', '.join(n for n, _, _ in self.columns())}")
 
     def units(self, name):
         """Unit of a signal."""
         for n, u, _ in self.columns():
             if n == name:
                 return u
-        raise KeyError(name)
+        raise UnknownSignalError(f"no signal {name!r}")
 
     # ------------------------------------------------------------------ export
     def to_csv(self, path=None):

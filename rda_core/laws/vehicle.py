@@ -87,38 +87,49 @@ def nu_dot_of(p, tr, nu, tau, out):
     """:func:`nu_dot` from ``trig`` of eta's angles."""
     Mrb = p[M_RB:M_RB + 36].reshape((6, 6))
     Ma = p[M_A:M_A + 36].reshape((6, 6))
-    Minv = p[MINV:MINV + 36].reshape((6, 6))
     Dl = p[D_LIN:D_LIN + 36].reshape((6, 6))
     Dq = p[D_QUAD:D_QUAD + 6]
     R = rotation_of(tr)
     uc, vc, wc = rotate_back(R, p[V_C], p[V_C + 1], p[V_C + 2])
-    nu_r = (nu[0] - uc, nu[1] - vc, nu[2] - wc, nu[3], nu[4], nu[5])
-    c_rb = coriolis_times(Mrb, nu, nu)
-    c_a = coriolis_times(Ma, nu_r, nu_r)
-    g = restoring_of(p[W_], p[B_], p[R_G:R_G + 3], p[R_B:R_B + 3], tr)
+    nu_r = np.empty(6)
+    nu_r[0], nu_r[1], nu_r[2] = nu[0] - uc, nu[1] - vc, nu[2] - wc
+    nu_r[3], nu_r[4], nu_r[5] = nu[3], nu[4], nu[5]
     # nu_c' = -omega x nu_c: a constant NED current seen from the rotating body
     pr, qr, rr = nu[3], nu[4], nu[5]
     ncd0, ncd1, ncd2 = rr * vc - qr * wc, pr * wc - rr * uc, qr * uc - pr * vc
     f = np.empty(6)
     for i in range(6):
-        f[i] = (tau[i] - c_rb[i] - c_a[i] - damping(Dl, Dq, nu_r, i) - g[i]
-                + Ma[i, 0] * ncd0 + Ma[i, 1] * ncd1 + Ma[i, 2] * ncd2)
+        f[i] = tau[i] - damping(Dl, Dq, nu_r, i) + Ma[i, 0] * ncd0 + Ma[i, 1] * ncd1 + Ma[i, 2] * ncd2
+    _subtract(f, coriolis_times(Mrb, nu, nu))
+    _subtract(f, coriolis_times(Ma, nu_r, nu_r))
+    _subtract(f, restoring_of(p[W_], p[B_], p[R_G:R_G + 3], p[R_B:R_B + 3], tr))
     for i in range(6):
         s = 0.0
         for j in range(6):
-            s += Minv[i, j] * f[j]
+            s += p[MINV + 6 * i + j] * f[j]
         out[i] = s
+
+
+@njit
+def _subtract(f, c):
+    """f -= c for a 6-tuple c (constant indices: a tuple is not indexed at run time)."""
+    f[0] -= c[0]
+    f[1] -= c[1]
+    f[2] -= c[2]
+    f[3] -= c[3]
+    f[4] -= c[4]
+    f[5] -= c[5]
 
 
 @njit
 def generalised_force(p, u, tau):
     """Write tau = T f + tau_ext [N, N m] into tau (6,); u = [f (n), tau_ext (6)]."""
     n = int(p[N_T])
-    T = p[T_:T_ + 6 * n].reshape((6, n))
     for i in range(6):
         s = u[n + i]
+        row = T_ + i * n
         for j in range(n):
-            s += T[i, j] * u[j]
+            s += p[row + j] * u[j]
         tau[i] = s
 
 

@@ -14,11 +14,11 @@ validation and for the README's table) and annotated in
 """
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from rda_core.arguments import is_real
 from rda_core.errors import VehicleFileError
 
 SCHEMA_VERSION = 1
@@ -263,11 +263,6 @@ def _check_known(table, values):
         if key not in allowed:
             known = ", ".join(sorted(allowed))
             raise VehicleFileError(_key(table, key), f"unknown key (allowed: {known})")
-
-
-def is_real(value):
-    """True for a real number (int, float, numpy scalar); False for bool, str and everything else."""
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def _type_text(value):

@@ -126,8 +126,8 @@ def test_singular_attitude_is_reported(paper):
     ({"setpoint": [float("inf"), 0, 1, 0, 0, 0]}, "setpoint must be finite"),
     ({"x0": [1, 2, 3]}, "x0 needs 12 vehicle states"),
     ({"rtol": 0.0}, "rtol"),
-    ({"rtol": 1e-20}, "rtol must be >= 2.22e-14"),
-    ({"t_final": 1e308}, "longer than"),
+    ({"rtol": 1e-20}, "rtol must be >= 2.22"),
+    ({"t_final": 1e308}, "t_final must be <= 1e"),
 ])
 def test_bad_arguments_raise_configuration_errors(paper, kwargs, message):
     rov, pid = paper
@@ -137,8 +137,8 @@ def test_bad_arguments_raise_configuration_errors(paper, kwargs, message):
 
 
 @pytest.mark.parametrize("gains, message", [
-    ({"Kp": [1, 2, 3]}, "Kp needs 4 gains"),
-    ({"Ki": [-1, 0, 0, 0]}, "Ki must be >= 0"),
+    ({"Kp": [1, 2, 3]}, "Kp needs 4 values"),
+    ({"Ki": [-1, 0, 0, 0]}, "Ki must be finite and >= 0"),
     ({"Kd": [float("nan"), 0, 0, 0]}, "Kd must be finite"),
 ])
 def test_bad_pid_gains(gains, message):
@@ -161,10 +161,15 @@ def test_result_eta_nu_and_plant_protocol(paper):
     np.testing.assert_array_equal(res.eta[:, 2], res["z"])
 
 
-def test_paper_pid_refuses_thrust_curve_commands():
+def test_paper_pid_runs_thrust_curve_vehicles_through_the_inverse_curve():
+    """BlueROV2's T200 commands are normalised: the PID's forces go through the inverse thrust curve."""
     blue = rda.vehicles.load("bluerov2_heavy")
-    with pytest.raises(rda.ConfigurationError, match="NonlinearPID"):
-        rda.simulate(blue, 10.0, controller=rda.control.PID.paper(), setpoint=[0, 0, 1, 0, 0, 0])
+    res = rda.simulate(blue, 120.0, controller=rda.control.PID.paper(), setpoint=[0.5, 0, 1, 0, 0, 0])
+    assert res["x"][-1] == pytest.approx(0.5, abs=0.01)
+    assert res["z"][-1] == pytest.approx(1.0, abs=0.01)
+    assert abs(res["psi"][-1]) < 0.01
+    # hovering: the vertical thrusters' commands hold the 0.98 N net weight, well inside [-1, 1]
+    assert np.all(np.abs(res.commands[-1]) < 0.1)
 
 
 def test_disturbance_force_enters_the_dynamics():

@@ -66,7 +66,13 @@ def test_allocation_errors(rov):
 
 def test_first_order_thruster_step_response():
     th = FirstOrderThrusters(["A"], time_constant=0.02, gain=0.97, limits=[[-10, 10]])
-    step = th.kernel()
+    from rda_core.jit import law_function
+    law = law_function(th.law)
+
+    def step(F, c):
+        dF, out = np.empty(1), np.empty(1)
+        law(0.0, np.array(F, dtype=float), np.array(c, dtype=float), np.zeros(12), th.parameters(), dF, out)
+        return dF.tolist(), out.tolist()
     dF, out = step([0.0], [5.0])
     assert dF == [pytest.approx(0.97 * 5.0 / 0.02)] and out == [0.0]
     dF, _ = step([0.0], [50.0])  # saturated command
