@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import rda_core as rda
+from rda_app.components import analysis_plots as ap
 from rda_app.pages.analysis import AnalysisPage, compute
 
 
@@ -62,3 +63,54 @@ def test_bad_operating_point_shows_message_and_keeps_dashboard():
     asyncio.run(page.run())
     assert page.alert.visible and "Analysis: no trim found" in page.alert.object
     assert page.dashboard is first
+
+
+@pytest.mark.parametrize("name", ["dsrv", "nps_auv"])
+def test_fin_vehicles_offer_only_their_own_plant_and_points(name):
+    page = AnalysisPage()
+    page.picker.choose(name)
+    plants = list(page.plant.options.values())
+    assert plants == ["vehicle"]
+    points = set(page.point.options.values())
+    assert "hover" not in points and "default" in points
+    assert ("surge" in points) == (name == "nps_auv")   # the DSRV has no surge state
+
+
+def test_rov_plants_and_points_follow_the_vehicle():
+    page = AnalysisPage()
+    page.picker.choose("rrc_rov2")
+    assert set(page.plant.options.values()) == {"thrusters", "allocation", "vehicle", "pid"}
+    page.plant.value = "pid"
+    assert list(page.point.options.values()) == ["default"]   # a closed loop sits at its set point
+    page.plant.value = "thrusters"
+    assert set(page.point.options.values()) == {"default", "hover", "surge"}
+    page.point.value = "hover"
+    page.picker.choose("dsrv")
+    assert page.plant.value == "vehicle" and page.point.value == "default"
+
+
+def test_nps_auv_dashboard_names_the_bow_plane_dependency():
+    page = AnalysisPage()
+    page.picker.choose("nps_auv")
+    asyncio.run(page.run())
+    assert not page.alert.visible, page.alert.object
+    d = page.dashboard
+    assert d.normal_rank.rank == 4
+    notes = ap.notes_html(d)
+    assert "normal rank 4" in notes and "delta_bp_c and delta_bs_c act only as their sum" in notes
+    ranks = ap.ranks_table(d).set_index("quantity")["value"]
+    assert ranks["normal rank of G(s)"].startswith("4 of 5") and ranks["condition number (lowest omega)"] == \
+        "infinite (rank deficient)"
+    assert "Condition number: infinite" in ap.condition_html(d)
+    assert set(ap.zeros_table(d)["kind"]) <= {"transmission (reduced model)", "decoupling"}
+    html = page.report_html()
+    assert "act only as their sum" in html
+
+
+def test_dsrv_ranks_table_names_the_uncontrollable_x():
+    page = AnalysisPage()
+    page.picker.choose("dsrv")
+    asyncio.run(page.run())
+    ranks = ap.ranks_table(page.dashboard).set_index("quantity")["value"]
+    assert ranks["controllable (staircase)"] == "4 of 5"
+    assert ranks["uncontrollable modes"].split(":")[1].strip().startswith("x ")
