@@ -109,14 +109,17 @@ class ResultPlots(pn.viewable.Viewer):
             return
         data, groups, placeholder = self._wanted
         self._wanted = None
-        if self.figures and groups == self._drawn_groups:
-            self.source.data = data
-        else:
-            self._build(data, groups)
-        if placeholder is None:
-            self.placeholder.visible = False
-        else:
-            self.placeholder.object = placeholder
+        # one batch: the raw Bokeh changes (old source renamed, new data) and Panel's layout
+        # change reach the browser together and in order (never two "rda-results" sources)
+        with pn.io.hold():
+            if self.figures and groups == self._drawn_groups:
+                self.source.data = data
+            else:
+                self._build(data, groups)
+            if placeholder is None:
+                self.placeholder.visible = False
+            else:
+                self.placeholder.object = placeholder
 
     def _build(self, data, groups):
         # A new source for new figures (renderers never see columns they lack);
