@@ -26,12 +26,12 @@ WEBSOCKET_MAX_MESSAGE_BYTES = 2 * 1024 * 1024
 
 
 def human_size(n):
-    """``"12.3 kB"`` for a byte count."""
-    if n < 1000:
+    """``"12.3 KiB"`` for a byte count (binary units, as the README's limit)."""
+    if n < 1024:
         return f"{n} bytes"
-    if n < 1_000_000:
-        return f"{n / 1000:.1f} kB"
-    return f"{n / 1_000_000:.1f} MB"
+    if n < 1024 * 1024:
+        return f"{n / 1024:.1f} KiB".replace(".0 KiB", " KiB")
+    return f"{n / 1024 / 1024:.1f} MiB".replace(".0 MiB", " MiB")
 
 
 class TextFileInput(JSComponent):
@@ -74,7 +74,8 @@ export function render({ model, el }) {
   sync();
   model.on("label", sync);
   model.on("accept", sync);
-  const kb = (n) => n < 1000 ? `${n} bytes` : n < 1e6 ? `${(n / 1000).toFixed(1)} kB` : `${(n / 1e6).toFixed(1)} MB`;
+  const kb = (n) => (n < 1024 ? `${n} bytes` : n < 1048576 ? `${(n / 1024).toFixed(1)} KiB`
+                    : `${(n / 1048576).toFixed(1)} MiB`).replace(".0 ", " ");
   const refuse = (serial, file, reason) => {
     note.textContent = `${file.name}: ${reason}`;
     note.dataset.state = "refused";
