@@ -197,7 +197,7 @@ def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201
     interval = t_out[1] - t_out[0]
     m = max(1, math.ceil(interval / dt - 1e-9))
     coef = etdrk4_coefficients(lam, interval / m)
-    _, pa, pc = plant.parameters()
+    _, pa, pd, pc = plant.parameters()
     lim = np.asarray(plant.command_source.input_limits, dtype=float)
     kern = plant.kernels().integrate_batch
     n = len(samples)
@@ -215,7 +215,7 @@ def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201
         j1 = min(len(t_out) - 1, j0 + chunk)
         seg = np.empty((n, j1 - j0 + 1, X0.shape[1]))
         kern(np.ascontiguousarray(t_out[j0:j1 + 1]), m, np.ascontiguousarray(out[:, j0] if j0 else X0), R,
-             P, np.atleast_2d(pa), np.atleast_2d(pc), coef, lim[:, 0].copy(), lim[:, 1].copy(),
+             P, np.atleast_2d(pa), np.atleast_2d(pd), np.atleast_2d(pc), coef, lim[:, 0].copy(), lim[:, 1].copy(),
              DIVERGENCE_LIMIT, seg, sat, bad)
         out[:, j0:j1 + 1] = seg
         if np.any(bad >= 0):

@@ -24,8 +24,13 @@ and, by role:
 * actuators: ``initial_state()``, ``input_limits`` (the commands),
   optionally ``stiff_rates`` (the diagonal linear part of its dynamics
   [1/s], integrated exactly by the batched integrator).
+* drive (a thruster controller, optional): between the controller's thrust
+  demands and the actuators; its law measures the actuators' states (its
+  ``xv``); ``initial_state()``, ``input_limits`` (the thrust demands).
 * controller: ``bind(vehicle, actuators)`` returns the bound block, with
-  ``initial_state()`` and ``setpoint_names``/``setpoint_units`` (its input).
+  ``initial_state()`` and ``setpoint_names``/``setpoint_units`` (its input);
+  with a drive, the controller is bound to the drive (its commands are the
+  drive's thrust demands).
 
 A plain model of a user's (any object with ``state_names``, ``input_names``,
 ``default_state()`` and ``derivative(t, x, u)`` but no ``law``) can be
@@ -70,15 +75,21 @@ class Plant:
         The plant input ends with 6 external body forces [N, N m] (a
         disturbance evaluated by the caller, e.g. a tether); needs a vehicle
         with a disturbance port.
+    drive : drive block, optional
+        A thruster controller between the thrust demands and the actuators.
 
     Notes
     -----
-    State vector: ``[vehicle states, actuator states, controller states]``.
+    State vector: ``[vehicle states, actuator states, drive states, controller states]``.
     """
 
-    def __init__(self, vehicle, actuators=None, controller=None, current=None, external_force=False):
+    def __init__(self, vehicle, actuators=None, controller=None, current=None, external_force=False, drive=None):
         self.vehicle = vehicle
         self.actuators = actuators
+        self.drive = drive
+        if drive is not None and (actuators is None or len(drive.output_names) != len(actuators.input_names)):
+            raise ConfigurationError("a thruster drive needs actuators taking its outputs "
+                                     f"({len(drive.output_names)} commands)")
         self.current = current
         self.external_force = bool(external_force)
         if self.external_force and not getattr(vehicle, "disturbance_port", False):
@@ -89,7 +100,8 @@ class Plant:
             raise ConfigurationError(
                 f"actuators produce {len(actuators.output_names)} outputs but the vehicle "
                 f"{getattr(vehicle, 'name', '')!r} takes {len(vehicle.input_names)} inputs")
-        self.controller = controller.bind(vehicle, actuators) if controller is not None else None
+        self.controller = controller.bind(vehicle, self.command_source if drive is not None else actuators) \
+            if controller is not None else None
         if not hasattr(vehicle, "law"):
             if actuators is not None or self.controller is not None or self.external_force:
                 raise ConfigurationError(
@@ -97,7 +109,7 @@ class Plant:
                     "it can be simulated on its own, not with actuators, a controller or an external force")
             self.wiring = None
             n = len(vehicle.state_names)
-            self.slices = (slice(0, n), slice(n, n), slice(n, n))
+            self.slices = (slice(0, n), slice(n, n), slice(n, n), slice(n, n))
             return
         n_cmd = len(self.command_source.input_names)
         if self.controller is not None and len(self.controller.output_names) != n_cmd:
@@ -108,18 +120,22 @@ class Plant:
             ny=len(vehicle.output_names), port=bool(getattr(vehicle, "disturbance_port", False)),
             actuators=actuators.law if actuators is not None else None,
             na=len(actuators.state_names) if actuators is not None else 0,
+            drive=drive.law if drive is not None else None,
+            nd=len(drive.state_names) if drive is not None else 0,
+            n_drv=len(drive.output_names) if drive is not None else 0,
             controller=self.controller.law if self.controller is not None else None,
             nc=len(self.controller.state_names) if self.controller is not None else 0,
             n_sp=len(self.controller.setpoint_names) if self.controller is not None else 0,
             n_cmd=n_cmd, external=self.external_force)
         w = self.wiring
-        self.slices = (slice(0, w.nv), slice(w.nv, w.nv + w.na), slice(w.nv + w.na, w.n_states))
+        a1 = w.nv + w.na
+        self.slices = (slice(0, w.nv), slice(w.nv, a1), slice(a1 + w.nd, w.n_states), slice(a1, a1 + w.nd))
 
     # ------------------------------------------------------------------ protocol
     @property
     def blocks(self):
-        """The blocks in state order: vehicle, actuators, controller (those present)."""
-        return tuple(b for b in (self.vehicle, self.actuators, self.controller) if b is not None)
+        """The blocks in state order: vehicle, actuators, drive, controller (those present)."""
+        return tuple(b for b in (self.vehicle, self.actuators, self.drive, self.controller) if b is not None)
 
     @property
     def state_names(self):
@@ -136,8 +152,11 @@ class Plant:
 
     @property
     def command_source(self):
-        """The block whose inputs are the commands (actuators, else the vehicle)."""
-        return self.actuators if self.actuators is not None else self.vehicle
+        """The block whose inputs are the commands (the drive, else the actuators, else the vehicle)."""
+        for block in (self.drive, self.actuators):
+            if block is not None:
+                return block
+        return self.vehicle
 
     @property
     def input_names(self):
@@ -171,17 +190,18 @@ class Plant:
 
     def default_state(self):
         parts = [np.asarray(self.vehicle.default_state(), dtype=float)]
-        parts += [b.initial_state() for b in (self.actuators, self.controller) if b is not None]
+        parts += [b.initial_state() for b in (self.actuators, self.drive, self.controller) if b is not None]
         return np.concatenate(parts)
 
     def parameters(self):
-        """The blocks' parameter vectors ``(pv, pa, pc)`` (empty for an absent block)."""
+        """The blocks' parameter vectors ``(pv, pa, pd, pc)`` (empty for an absent block)."""
         if self.wiring is None:
-            return _EMPTY, _EMPTY, _EMPTY
+            return _EMPTY, _EMPTY, _EMPTY, _EMPTY
         pv = self.vehicle.parameters(self.current) if self.current is not None else self.vehicle.parameters()
         pa = self.actuators.parameters() if self.actuators is not None else _EMPTY
+        pd = self.drive.parameters() if self.drive is not None else _EMPTY
         pc = self.controller.parameters() if self.controller is not None else _EMPTY
-        return pv, pa, pc
+        return pv, pa, pd, pc
 
     # ------------------------------------------------------------------ evaluators
     def kernels(self):
@@ -197,13 +217,13 @@ class Plant:
             derivative = self.vehicle.derivative
             return lambda t, x, r: np.asarray(derivative(t, x, r), dtype=float)
         rhs = self.kernels().rhs
-        pv, pa, pc = self.parameters()
+        pv, pa, pd, pc = self.parameters()
         n, n_sig = self.wiring.n_states, self.wiring.n_sig
         sig = np.empty(n_sig)
 
         def f(t, x, r):
             dx = np.empty(n)
-            rhs(t, x, r, pv, pa, pc, dx, sig)
+            rhs(t, x, r, pv, pa, pd, pc, dx, sig)
             return dx
         return f
 
@@ -217,17 +237,17 @@ class Plant:
         Parameters
         ----------
         parameters : tuple of ndarray, optional
-            ``(PV, PA, PC)``, each (N or 1, n_p): one parameter set per sample
-            (or one for all); default this plant's own.
+            ``(PV, PA, PD, PC)``, each (N or 1, n_p): one parameter set per
+            sample (or one for all); default this plant's own.
         """
         rhs_batch = self.kernels().rhs_batch
-        PV, PA, PC = (np.atleast_2d(p) for p in (parameters or self.parameters()))
+        PV, PA, PD, PC = (np.atleast_2d(p) for p in (parameters or self.parameters()))
 
         def f(t, X, R):
             X = np.ascontiguousarray(X, dtype=float)
             DX = np.empty_like(X)
             SIG = np.empty((X.shape[0], self.wiring.n_sig))
-            rhs_batch(float(t), X, np.atleast_2d(np.asarray(R, dtype=float)), PV, PA, PC, DX, SIG)
+            rhs_batch(float(t), X, np.atleast_2d(np.asarray(R, dtype=float)), PV, PA, PD, PC, DX, SIG)
             return DX
         return f
 
@@ -245,8 +265,9 @@ class Plant:
         -------
         dict
             ``"commands"`` (n, n_cmd) and ``"inputs"`` (n, n_vehicle_inputs),
-            the vehicle's inputs (forces); ``"tau"`` (n, 6) when the vehicle's
-            output is its generalised force.
+            the vehicle's inputs (forces); ``"drive"`` (n, n_drv), the drive's
+            outputs, with a drive; ``"tau"`` (n, 6) when the vehicle's output is
+            its generalised force.
         """
         t = np.ascontiguousarray(t, dtype=float)
         X = np.ascontiguousarray(X, dtype=float).reshape(len(t), -1)
@@ -254,10 +275,11 @@ class Plant:
         if self.wiring is None:
             return {"commands": U, "inputs": U}
         SIG = np.empty((len(t), self.wiring.n_sig))
-        pv, pa, pc = self.parameters()
-        self.kernels().signals(t, X, U, pv, pa, pc, SIG)
-        s_cmd, s_in, s_y = self.wiring.slices()
+        self.kernels().signals(t, X, U, *self.parameters(), SIG)
+        s_cmd, s_drv, s_in, s_y = self.wiring.slices()
         out = {"commands": SIG[:, s_cmd], "inputs": SIG[:, s_in]}
+        if self.drive is not None:
+            out["drive"] = SIG[:, s_drv]
         if tuple(self.vehicle.output_names) == ("X", "Y", "Z", "K", "M", "N"):
             out["tau"] = SIG[:, s_y]
         return out

@@ -45,7 +45,8 @@ MAX_STEPS = 1e8
 MAX_MAGNITUDE = 1e9
 
 
-def build_plant(model, controller=None, actuators="default", current=None, disturbance=None):
+def build_plant(model, controller=None, actuators="default", current=None, disturbance=None, *,
+                thrusters=None, thruster_controller=None):
     """Compose the plant :func:`simulate` integrates.
 
     Parameters
@@ -60,9 +61,18 @@ def build_plant(model, controller=None, actuators="default", current=None, distu
     disturbance : callable, optional
         ``disturbance(t, eta, nu) -> (6,)`` external body force [N, N m]: the
         plant then takes 6 external forces after its input.
+    thrusters : actuator block, optional
+        Another name for ``actuators`` (a thruster model).
+    thruster_controller : drive block, optional
+        A thruster controller between the controller's thrust demands and the
+        thrusters (shaft-speed, torque or power control).
     """
+    if thrusters is not None:
+        if not (isinstance(actuators, str) and actuators == "default"):
+            raise ConfigurationError("give the thruster model as thrusters= or actuators=, not both")
+        actuators = thrusters
     if isinstance(model, Plant):
-        if controller is not None or current is not None or disturbance is not None:
+        if controller is not None or current is not None or disturbance is not None or thruster_controller:
             raise ConfigurationError("pass controller and current when building the Plant, not to simulate")
         return model
     if disturbance is not None and not callable(disturbance):
@@ -73,7 +83,7 @@ def build_plant(model, controller=None, actuators="default", current=None, distu
         make = getattr(model, "default_actuators", None)
         actuators = make() if make is not None else None
     return Plant(model, actuators=actuators, controller=controller, current=current,
-                 external_force=disturbance is not None)
+                 external_force=disturbance is not None, drive=thruster_controller)
 
 
 def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
@@ -117,7 +127,8 @@ def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
 
 
 def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=None,
-             actuators="default", current=None, disturbance=None, method=DEFAULT_METHOD, rtol=1e-3, atol=None,
+             actuators="default", current=None, disturbance=None, thruster_controller=None,
+             method=DEFAULT_METHOD, rtol=1e-3, atol=None,
              max_step=math.inf, t_eval=None, n_points=None, dt=0.005, progress=None, cancel=None):
     """Simulate a model, open loop or closed loop.
 
@@ -145,6 +156,8 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         External body-frame force ``disturbance(t, eta, nu) -> (6,)`` [N, N m]
         added to the thrusters' tau, e.g. a fitted tether force
         (``rda.design.FittedTetherForce(...).disturbance``).  Matrix vehicles.
+    thruster_controller : drive block, optional
+        See :func:`build_plant`.
     method : str
         One of :data:`METHODS`; default :data:`DEFAULT_METHOD`.
     rtol : float
@@ -188,7 +201,7 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         if t_final / dt > MAX_STEPS:
             raise ConfigurationError(f"dt = {dt:g} s needs {t_final / dt:.3g} RK4 steps over {t_final:g} s; "
                                      f"RDA takes at most {MAX_STEPS:g}: choose dt >= {t_final / MAX_STEPS:.3g} s")
-    plant = build_plant(model, controller, actuators, current, disturbance)
+    plant = build_plant(model, controller, actuators, current, disturbance, thruster_controller=thruster_controller)
     names = plant.state_names
     y0 = _initial_state(plant, x0)
     u_of, _ = _input_function(plant, inputs, setpoint, t_final, disturbance)
