@@ -85,11 +85,12 @@ class AnalysisPage(pn.viewable.Viewer):
         self._offer()
 
     def _offer(self):
-        """Only the plants that exist for the chosen vehicle (rda.analysis.plant_kinds)."""
+        """Only the plants that exist for the chosen vehicle (rda.analysis.plant_kinds); a new
+        vehicle starts from its first (default) plant: with thrusters where it has them."""
         vehicle = self.picker.vehicle
         kinds = rda.analysis.plant_kinds(vehicle) if vehicle is not None else rda.analysis.plants.PLANT_LABELS
         options = {label: kind for kind, label in kinds.items()}
-        keep = self.plant.value if self.plant.value in kinds else next(iter(kinds))
+        keep = next(iter(kinds))
         self.plant.options = options
         self.plant.value = keep
         self._offer_points()
