@@ -1,7 +1,9 @@
 """Controller tuning by simulation-based optimisation: ``rda.tuning.tune``.
 
-The tuner varies a controller's gains (in log space: gains stay positive and
-relative steps are what matter), simulates each candidate on one or several
+The tuner varies a controller's gains (those its class declares in ``GAINS``,
+in log space within their declared bounds: gains stay positive and relative
+steps are what matter; each candidate is built with ``with_gains``, so the
+constructor validates it), simulates each candidate on one or several
 models (robust tuning) and minimises
 
     J = mean (or max) over models of  sum_dof  ITAE_dof / (s_dof t_f^2 / 2)
@@ -25,7 +27,6 @@ evaluation; setting the ``cancel`` event stops the search and returns the best
 gains found so far (``result.cancelled`` is True).
 """
 
-import copy
 import math
 from dataclasses import dataclass, field
 
@@ -36,9 +37,6 @@ from rda_core.control.metrics import response_metrics
 from rda_core.errors import ConfigurationError, SimulationError
 from rda_core.simulation import simulate
 
-#: tunable gain attributes per controller class name
-TUNABLE = {"PID": ("Kp", "Ki", "Kd"), "NonlinearPID": ("Kp", "Ki", "Kd"),
-           "SlidingMode": ("Lambda", "K_d", "K_s"), "PIDSlidingMode": ("Lambda", "K_d", "K_s")}
 METHODS = ("Nelder-Mead", "Powell", "L-BFGS-B", "differential_evolution")
 LOG_BOUNDS = (math.log(1e-3), math.log(1e5))
 
@@ -85,29 +83,59 @@ class TuneResult:
         return "\n".join(lines)
 
 
-def _gain_names(controller, parameters):
-    if parameters is not None:
-        return tuple(parameters)
-    name = type(controller).__name__
-    if name not in TUNABLE:
-        raise ConfigurationError(f"tune: no default tunable gains for {name}; pass parameters=(...)")
-    return TUNABLE[name]
+def tunable_gains(controller):
+    """The gains :func:`tune` searches by default: those of the class's ``GAINS`` marked ``tunable``."""
+    return tuple(g.name for g in getattr(type(controller), "GAINS", ()) if g.tunable)
 
 
-def _pack(controller, names):
-    return np.concatenate([np.atleast_1d(np.asarray(getattr(controller, n), dtype=float)) for n in names])
+def _legacy_tunable():
+    from rda_core.control import PID, NonlinearPID, PIDSlidingMode, SlidingMode
+    return {c.__name__: tuple(g.name for g in c.GAINS if g.tunable)
+            for c in (PID, NonlinearPID, SlidingMode, PIDSlidingMode)}
 
 
-def _unpack(controller, names, values):
-    new = copy.copy(controller)
-    k = 0
-    for n in names:
-        old = getattr(controller, n)
+#: transitional, for the app only (it lists the classes its tuner page offers): derived from
+#: each class's ``GAINS``; rda_core itself reads ``GAINS`` (:func:`tunable_gains`)
+TUNABLE = _legacy_tunable()
+
+
+def _gains(controller, parameters):
+    """The :class:`~rda_core.control._base.Gain` declarations to tune (from the class's ``GAINS``)."""
+    declared = {g.name: g for g in getattr(type(controller), "GAINS", ())}
+    names = tuple(parameters) if parameters is not None else tunable_gains(controller)
+    if not names:
+        raise ConfigurationError(f"tune: {type(controller).__name__} declares no tunable gains")
+    unknown = [n for n in names if n not in declared]
+    if unknown:
+        raise ConfigurationError(f"tune: {type(controller).__name__} has no gain {unknown[0]!r}; its gains are "
+                                 f"{tuple(declared)}")
+    return tuple(declared[n] for n in names)
+
+
+def _pack(controller, gains):
+    return np.concatenate([np.atleast_1d(np.asarray(getattr(controller, g.name), dtype=float)) for g in gains])
+
+
+def _log_bounds(controller, gains):
+    """Per-value log bounds: each gain's declared [lower, upper] within :data:`LOG_BOUNDS`."""
+    lo, hi = [], []
+    for g in gains:
+        size = np.atleast_1d(np.asarray(getattr(controller, g.name))).size
+        lo += [max(math.log(g.lower), LOG_BOUNDS[0]) if g.lower > 0 else LOG_BOUNDS[0]] * size
+        hi += [min(math.log(g.upper), LOG_BOUNDS[1]) if math.isfinite(g.upper) else LOG_BOUNDS[1]] * size
+    return np.array(lo), np.array(hi)
+
+
+def _unpack(controller, gains, values):
+    """A new controller with the tuned values, validated by its constructor (``with_gains``)."""
+    new, k = {}, 0
+    for g in gains:
+        old = getattr(controller, g.name)
         size = np.atleast_1d(np.asarray(old)).size
-        v = values[k:k + size]
+        v = np.clip(np.asarray(values[k:k + size], dtype=float), g.lower, g.upper)   # exp(log(b)) may pass b
         k += size
-        setattr(new, n, tuple(v.tolist()) if isinstance(old, tuple) else np.array(v))
-    return new
+        new[g.name] = float(v[0]) if np.ndim(old) == 0 else v
+    return controller.with_gains(**new)
 
 
 def _scenarios(setpoint):
@@ -181,8 +209,11 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
     ----------
     vehicle : model
         The nominal vehicle (used when ``models`` is None).
-    controller : PID, NonlinearPID, SlidingMode, PIDSlidingMode (or any with ``parameters``)
-        The starting gains.
+    controller : Controller
+        The starting gains (any controller declaring ``GAINS``: PID,
+        NonlinearPID, SlidingMode, PIDSlidingMode, CascadeHeading).  Each
+        candidate is ``controller.with_gains(...)``, validated by the
+        constructor; design model and options are kept.
     t_final : float  [s]
     setpoint : array_like (6,) or callable, or a list of them
         Several set points are several scenarios: their objectives and
@@ -190,7 +221,10 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
         all four DOFs, so that gains of DOFs the paper's scenario leaves at
         rest are tuned too).
     dofs : sequence of str  DOFs scored
-    parameters : sequence of str, optional  gain attributes to tune (default :data:`TUNABLE`)
+    parameters : sequence of str, optional
+        Gains to tune, from the class's ``GAINS`` (default those marked
+        ``tunable``, :func:`tunable_gains`); each is searched in log space
+        within its declared ``[lower, upper]`` (and :data:`LOG_BOUNDS`).
     method : one of :data:`METHODS`
     max_overshoot : float or None  [%]
     max_settling : float or None  [s] (2 % settling)
@@ -214,15 +248,16 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
         raise ConfigurationError(f"unknown tuning method {method!r}; choose from {METHODS}")
     if robust not in ("mean", "max"):
         raise ConfigurationError("robust must be 'mean' or 'max'")
-    names = _gain_names(controller, parameters)
+    gains = _gains(controller, parameters)
+    lo, hi = _log_bounds(controller, gains)
     models = list(models) if models else [vehicle]
     cons = {"max_overshoot": max_overshoot, "max_settling": max_settling, "max_saturation": max_saturation,
             "robust": robust}
-    x0 = np.log(np.maximum(_pack(controller, names), 1e-3))
+    x0 = np.clip(np.log(np.maximum(_pack(controller, gains), 1e-300)), lo, hi)
     state = {"n": 0, "best": math.inf, "best_x": x0.copy(), "history": []}
 
     def objective_parts(x):
-        ctl = _unpack(controller, names, np.exp(x))
+        ctl = _unpack(controller, gains, np.exp(x))
         return evaluate(ctl, models, t_final, setpoint, dofs, cons, effort_weight, rtol)
 
     def f(x):
@@ -230,7 +265,7 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
             raise _Stop()
         if state["n"] >= max_evaluations:
             raise _Stop()
-        x = np.clip(x, *LOG_BOUNDS)
+        x = np.clip(x, lo, hi)
         parts = objective_parts(x)
         J = parts["cost"] + penalty * parts["violation"]
         state["n"] += 1
@@ -253,20 +288,21 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
                                     options={"initial_simplex": simplex, "maxfev": max_evaluations,
                                              "xatol": 1e-3, "fatol": 1e-6})
         elif method == "Powell":
-            sol = optimize.minimize(f, x0, method="Powell", bounds=[LOG_BOUNDS] * len(x0),
+            sol = optimize.minimize(f, x0, method="Powell", bounds=list(zip(lo, hi)),
                                     options={"maxfev": max_evaluations, "xtol": 1e-3})
         elif method == "L-BFGS-B":
-            sol = optimize.minimize(f, x0, method="L-BFGS-B", bounds=[LOG_BOUNDS] * len(x0),
+            sol = optimize.minimize(f, x0, method="L-BFGS-B", bounds=list(zip(lo, hi)),
                                     options={"maxfun": max_evaluations, "eps": 1e-2})
         else:
             sol = optimize.differential_evolution(
-                f, [(xi - 2.0, xi + 2.0) for xi in x0], seed=seed, maxiter=max(1, max_evaluations // (15 * len(x0))),
+                f, [(max(xi - 2.0, a), min(xi + 2.0, b)) for xi, a, b in zip(x0, lo, hi)],
+                seed=seed, maxiter=max(1, max_evaluations // (15 * len(x0))),
                 polish=False, x0=x0, tol=1e-6)
         message = str(sol.message)
     except _Stop:
         cancelled = cancel is not None and cancel.is_set()
         message = "cancelled" if cancelled else f"stopped after {state['n']} evaluations"
-    best = _unpack(controller, names, np.exp(state["best_x"]))
+    best = _unpack(controller, gains, np.exp(state["best_x"]))
     final = objective_parts(state["best_x"])
     final["objective"] = final["cost"] + penalty * final["violation"]
     return TuneResult(controller=best, initial=initial, final=final, n_evaluations=state["n"],
@@ -274,4 +310,4 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
                       history=state["history"], message=message)
 
 
-__all__ = ["tune", "evaluate", "TuneResult", "TUNABLE", "METHODS"]
+__all__ = ["tune", "evaluate", "tunable_gains", "TuneResult", "METHODS"]

@@ -11,13 +11,14 @@ from rda_core.control.allocation import Allocation
 from rda_core.control.cascade import CascadeHeading
 from rda_core.control.lqr import LQR
 from rda_core.control.nonlinear_pid import NonlinearPID
-from rda_core.control.pid import PID, SETPOINT_NAMES
+from rda_core.control.pid import PAPER_GAINS, PID
 from rda_core.control.pid_sliding_mode import PIDSlidingMode
 from rda_core.control.sliding_mode import SlidingMode
+from rda_core.names import SETPOINT_NAMES
 
 #: every controller class, by name
 CONTROLLERS = {"PID": PID, "NonlinearPID": NonlinearPID, "SlidingMode": SlidingMode,
                "PIDSlidingMode": PIDSlidingMode, "CascadeHeading": CascadeHeading, "LQR": LQR}
 
 __all__ = ["Allocation", "PID", "NonlinearPID", "SlidingMode", "PIDSlidingMode", "CascadeHeading", "LQR", "CONTROLLERS",
-           "SETPOINT_NAMES", "metrics", "references"]
+           "SETPOINT_NAMES", "PAPER_GAINS", "metrics", "references"]

@@ -1,11 +1,12 @@
-"""Shared pieces of the controllers: batched kinematics, force-to-command maps,
-saturation-aware allocation, default bandwidths from the vehicle's M and D.
+"""Shared pieces of the controllers: the controller base (immutable, validated,
+self-describing), force-to-command maps, saturation-aware allocation, default
+bandwidths from the vehicle's M and D.
 
-Every controller of this package writes its law once, *batched* over N
-samples with numpy (arrays ``(N, ...)``); the scalar block kernel the plant
-integrates is that law with N = 1, so a Monte Carlo run
-(:mod:`rda_core.robustness`) and a single adaptive run evaluate the same
-expressions.
+Every control law is written once, as a numba-compiled function of one
+sample in :mod:`rda_core.laws` (``laws/<controller>.py``); the classes here
+validate gains, choose defaults and pack the law's parameter vector
+(``bind``).  The single-state kernel of a plant and the batched evaluators
+(:func:`rda_core.jit.block_batch`, Monte Carlo) are derived from that one law.
 
 Saturation and anti-windup (common to the controllers with integrators)
 -----------------------------------------------------------------------
@@ -24,20 +25,14 @@ result.
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from rda_core.errors import ConfigurationError
+from rda_core.names import DOF_TO_ETA, ETA_NAMES, ETA_TO_DOF, SETPOINT_NAMES, SETPOINT_UNITS, STATE_NAMES
+from rda_core.names import NU_NAMES as BODY_DOFS
 from rda_core.thrusters.allocation import Allocator
-from rda_core.vehicles.matrix import STATE_NAMES
-
-ETA_NAMES = ("x", "y", "z", "phi", "theta", "psi")
-
-SETPOINT_NAMES = tuple(f"{n}_d" for n in ETA_NAMES)
-SETPOINT_UNITS = ("m",) * 3 + ("rad",) * 3
-BODY_DOFS = ("u", "v", "w", "p", "q", "r")
-DOF_TO_ETA = dict(zip(BODY_DOFS, ETA_NAMES))
-ETA_TO_DOF = dict(zip(ETA_NAMES, BODY_DOFS))
 
 
 def vehicle_name(vehicle):
@@ -74,102 +69,135 @@ def gain_vector(name, values, n, who, allow_zero=True):
     return arr
 
 
-# ---------------------------------------------------------------------- kinematics (batched)
-def rotation(eta):
-    """R(Theta) (N, 3, 3) for eta (N, 6)."""
-    phi, th, psi = eta[:, 3], eta[:, 4], eta[:, 5]
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), np.cos(psi), np.sin(psi)
-    R = np.empty((eta.shape[0], 3, 3))
-    R[:, 0, 0] = cp * ct
-    R[:, 0, 1] = -sp * cf + cp * st * sf
-    R[:, 0, 2] = sp * sf + cp * cf * st
-    R[:, 1, 0] = sp * ct
-    R[:, 1, 1] = cp * cf + sf * st * sp
-    R[:, 1, 2] = -cp * sf + st * sp * cf
-    R[:, 2, 0] = -st
-    R[:, 2, 1] = ct * sf
-    R[:, 2, 2] = ct * cf
-    return R
+# ---------------------------------------------------------------------- the controller base
+@dataclass(frozen=True)
+class Gain:
+    """A tunable gain, declared once by its controller class (read by rda.tuning and the app).
+
+    Attributes
+    ----------
+    name : str
+        Constructor argument.
+    unit : tuple of str
+        Unit on a position DOF and on an angle DOF.
+    lower, upper : float
+        Bounds a tuner or a page may explore (the constructor accepts any value
+        ``>= 0``, or ``> 0`` when ``positive``).
+    positive : bool
+        Zero is not allowed.
+    description : str
+    """
+
+    name: str
+    unit: tuple
+    lower: float = 0.0
+    upper: float = 1e5
+    positive: bool = False
+    description: str = ""
+    #: searched by :func:`rda_core.tuning.tune` by default (design limits such as a
+    #: boundary layer or a speed limit are not)
+    tunable: bool = True
+
+    def unit_for(self, dof):
+        return self.unit[1] if dof in ETA_NAMES[3:] else self.unit[0]
 
 
-def attitude_transform(eta):
-    """T(Theta) (N, 3, 3) and its inverse for eta (N, 6) (Euler-angle rates = T omega)."""
-    phi, th = eta[:, 3], eta[:, 4]
-    cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th)
-    ct = np.where(np.abs(ct) < 1e-3, np.copysign(1e-3, ct), ct)
-    n = eta.shape[0]
-    T = np.zeros((n, 3, 3))
-    T[:, 0, 0] = 1.0
-    T[:, 0, 1] = sf * st / ct
-    T[:, 0, 2] = cf * st / ct
-    T[:, 1, 1] = cf
-    T[:, 1, 2] = -sf
-    T[:, 2, 1] = sf / ct
-    T[:, 2, 2] = cf / ct
-    Ti = np.zeros((n, 3, 3))
-    Ti[:, 0, 0] = 1.0
-    Ti[:, 0, 2] = -st
-    Ti[:, 1, 1] = cf
-    Ti[:, 1, 2] = ct * sf
-    Ti[:, 2, 1] = -sf
-    Ti[:, 2, 2] = ct * cf
-    return T, Ti
+class Controller:
+    """Base of the controllers: immutable, validated, self-describing.
+
+    Subclasses declare ``GAINS`` (a tuple of :class:`Gain`), validate their
+    arguments in ``__init__`` and call :meth:`_freeze` with the arguments
+    that rebuild them; :meth:`with_gains` returns a new controller, validated
+    by the same constructor.  ``applies_to(vehicle)`` says whether (and why
+    not) the controller can run on a vehicle.
+    """
+
+    GAINS = ()
+
+    def _freeze(self, **arguments):
+        object.__setattr__(self, "_arguments", dict(arguments))
+        for key, value in arguments.items():
+            if isinstance(value, np.ndarray):
+                value = value.copy()
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
+
+    def __setattr__(self, key, value):
+        raise AttributeError(f"{type(self).__name__} is immutable; use with_gains(...) for new gains")
+
+    @property
+    def arguments(self):
+        """The constructor arguments (a copy)."""
+        return dict(self._arguments)
+
+    def with_gains(self, **gains):
+        """A new controller with some gains replaced (validated by the constructor)."""
+        unknown = [k for k in gains if k not in {g.name for g in self.GAINS} | set(self._arguments)]
+        if unknown:
+            raise ConfigurationError(f"{type(self).__name__} has no gain {unknown[0]!r}; its gains are "
+                                     f"{[g.name for g in self.GAINS]}")
+        return type(self)(**{**self._arguments, **gains})
+
+    def gains(self):
+        """The tunable gains ``{name: ndarray (one per DOF)}``."""
+        return {g.name: np.asarray(getattr(self, g.name), dtype=float) for g in self.GAINS}
+
+    @classmethod
+    def applies_to(cls, vehicle):
+        """``(True, "")`` when the controller can run on ``vehicle``, else ``(False, reason)``."""
+        try:
+            require_matrix_vehicle(vehicle, cls.__name__)
+        except ConfigurationError as exc:
+            return False, str(exc)
+        return True, ""
+
+    def __repr__(self):
+        args = ", ".join(f"{k}={np.asarray(v).tolist() if isinstance(v, np.ndarray) else v!r}"
+                         for k, v in self._arguments.items() if k != "model")
+        return f"{type(self).__name__}({args})"
 
 
-def mv(A, x):
-    """Batched matrix-vector product (N, a, b) @ (N, b) -> (N, a)."""
-    return np.einsum("nij,nj->ni", A, x)
+class BoundController:
+    """A controller bound to a vehicle: a block of the plant (see :mod:`rda_core.model`).
+
+    Parameters
+    ----------
+    controller : Controller
+    law : str
+        ``"module:function"`` in :mod:`rda_core.laws`.
+    parameters : ndarray
+        The law's parameter vector.
+    state_names, state_units : sequence of str
+    n_commands : int
+    """
+
+    setpoint_names = SETPOINT_NAMES
+    setpoint_units = SETPOINT_UNITS
+    input_names = SETPOINT_NAMES
+    input_units = SETPOINT_UNITS
+
+    def __init__(self, controller, law, parameters, state_names, state_units, n_commands, atol=1e-6):
+        self.controller = controller
+        self.law = law
+        self._p = np.ascontiguousarray(parameters, dtype=float)
+        self._p.setflags(write=False)
+        self.state_names = tuple(state_names)
+        self.state_units = tuple(state_units)
+        self.default_atol = (atol,) * len(self.state_names)
+        self.output_names = tuple(f"cmd_{i + 1}" for i in range(n_commands))
+        self.output_units = ("-",) * n_commands
+
+    def parameters(self):
+        return self._p
+
+    def initial_state(self):
+        return np.zeros(len(self.state_names))
 
 
-def trig(eta):
-    """(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi) of eta (N, 6); cos theta kept >= 1e-3."""
-    phi, th, psi = eta[:, 3], eta[:, 4], eta[:, 5]
-    ct = np.cos(th)
-    ct = np.where(np.abs(ct) < 1e-3, np.copysign(1e-3, ct), ct)
-    return np.sin(phi), np.cos(phi), np.sin(th), ct, np.sin(psi), np.cos(psi)
-
-
-def eta_dot_into(out, nu, tr):
-    """J(eta) nu written into ``out`` (N, 6), from ``tr = trig(eta)``."""
-    sf, cf, st, ct, sp, cp = tr
-    u, v, w, p, q, r = nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], nu[:, 4], nu[:, 5]
-    qr = sf * q + cf * r
-    stsf, stcf = st * sf, st * cf
-    out[:, 0] = cp * ct * u + (cp * stsf - sp * cf) * v + (sp * sf + cp * stcf) * w
-    out[:, 1] = sp * ct * u + (cp * cf + sp * stsf) * v + (sp * stcf - cp * sf) * w
-    out[:, 2] = -st * u + ct * sf * v + ct * cf * w
-    out[:, 3] = p + qr * st / ct
-    out[:, 4] = cf * q - sf * r
-    out[:, 5] = qr / ct
-    return out
-
-
-def eta_dot(eta, nu, R=None, Tt=None):
-    """J(eta) nu (N, 6) (from R and T(Theta) when given, else by the closed-form expressions)."""
-    if R is not None and Tt is not None:
-        return np.concatenate([mv(R, nu[:, :3]), mv(Tt, nu[:, 3:])], axis=1)
-    return eta_dot_into(np.empty_like(nu), nu, trig(eta))
-
-
-def wrap(a):
-    """Smallest signed angle, elementwise [rad]."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def eta_error(eta, eta_d):
-    """eta - eta_d with angles wrapped (N, 6)."""
-    e = eta - eta_d
-    e[:, 3:] = wrap(e[:, 3:])
-    return e
-
-
-def coriolis_times(M, nu, x):
-    """C(nu) x for the skew-symmetric parametrisation of a symmetric M (6, 6); batched (N, 6)."""
-    mom = nu @ M.T            # M nu (N, 6)
-    a, b = mom[:, :3], mom[:, 3:]
-    x1, x2 = x[:, :3], x[:, 3:]
-    # C = [[0, -S(a)], [-S(a), -S(b)]] so C x = [-a x x2 ; -a x x1 - b x x2] = [x2 x a ; x1 x a + x2 x b]
-    return np.concatenate([np.cross(x2, a), np.cross(x1, a) + np.cross(x2, b)], axis=1)
+def integral_state_names(prefix, dofs):
+    """Names and units of per-DOF integrator states (``xi_x`` [m s], ``xi_psi`` [rad s])."""
+    return (tuple(f"{prefix}_{d}" for d in dofs),
+            tuple("rad s" if d in ETA_NAMES[3:] else "m s" for d in dofs))
 
 
 # ---------------------------------------------------------------------- force <-> command
@@ -264,13 +292,13 @@ class SaturatingAllocation:
         if self.A.shape[0] != n_cmd:
             raise ConfigurationError(f"allocation gives {self.A.shape[0]} forces, actuators take {n_cmd} commands")
 
-    def __call__(self, tau, R):
-        """Commands (N, n) and the unachieved force in NED coordinates (N, 6)."""
-        f = tau @ self.A.T
-        fs = np.clip(f, self.cmap.f_min, self.cmap.f_max)
-        d = (fs - f) @ self.T.T
-        d_ned = np.concatenate([mv(R, d[:, :3]), d[:, 3:]], axis=1)
-        return self.cmap(f), d_ned
+    def parameters(self, identity=False):
+        """Parameter vector of :func:`rda_core.laws.allocation.allocate` (layout documented there).
+
+        ``identity=True`` sends the allocated forces as commands (the paper's PID with
+        linear thrusters); a thrust-curve map is always inverted.
+        """
+        return allocation_parameters(self.A, self.T, self.cmap, identity)
 
     def dof_authority(self):
         """Largest generalised force per body DOF (6,) [N, N m] with no thruster beyond its range."""
@@ -322,36 +350,53 @@ def design_model(controller, vehicle):
     return controller.model if getattr(controller, "model", None) is not None else vehicle
 
 
-class BatchedBlock:
-    """Mixin: the scalar block kernel from a batched law ``self.law(t, XV, XC, SP)``."""
-
-    def kernel(self):
-        law = self.law
-
-        def step(t, xv, xc, sp):
-            xc_dot, cmd = law(t, np.array([xv], dtype=float), np.array([xc], dtype=float).reshape(1, -1),
-                              np.array([sp], dtype=float))
-            return xc_dot[0].tolist(), cmd[0].tolist()
-        return step
-
-    def batch_kernel(self):
-        """``law(t, XV (N, nv), XC (N, nc), SP (N, 6)) -> (XC_dot, CMD)`` on arrays."""
-        return self.law
+def model_parameters(model):
+    """The design-model block of a model-based law (layout in :mod:`rda_core.laws.design_model`)."""
+    return np.concatenate([np.asarray(model.M, dtype=float).ravel(), np.asarray(model.D_lin, dtype=float).ravel(),
+                           np.asarray(model.D_quad, dtype=float).ravel(), [float(model.W), float(model.B)],
+                           np.asarray(model.r_G, dtype=float).ravel(), np.asarray(model.r_B, dtype=float).ravel()])
 
 
-def restoring_function(vehicle):
-    """Batched g(eta) (N, 6) [N, N m] of a matrix vehicle (eq. 11)."""
-    W, B = float(vehicle.W), float(vehicle.B)
-    gm = np.asarray(vehicle.r_G, dtype=float) * W - np.asarray(vehicle.r_B, dtype=float) * B
-    wb = W - B
+def allocation_parameters(A, T, cmap, identity=False):
+    """Parameter vector of :func:`rda_core.laws.allocation.allocate` (layout documented there).
 
-    def g(eta):
-        sf, cf, st, ct = np.sin(eta[:, 3]), np.cos(eta[:, 3]), np.sin(eta[:, 4]), np.cos(eta[:, 4])
-        return np.stack([wb * st, -wb * ct * sf, -wb * ct * cf,
-                         -gm[1] * ct * cf + gm[2] * ct * sf,
-                         gm[2] * st + gm[0] * ct * cf,
-                         -gm[0] * ct * sf - gm[1] * st], axis=1)
-    return g
+    Parameters
+    ----------
+    A : ndarray (n, 6)  allocation matrix
+    T : ndarray (6, n)  thruster matrix
+    cmap : CommandMap
+    identity : bool
+        Send the forces as commands even for linear thrusters (a thrust-curve
+        map is always inverted).
+    """
+    n = A.shape[0]
+    kind = {"identity": 0, "gain": 1, "table": 2}[cmap.kind]
+    if identity and kind == 1:
+        kind = 0
+    m = len(cmap.tables[0][0]) if kind == 2 else 0
+    parts = [[n, kind, m], A.ravel(), T.ravel(), cmap.f_min, cmap.f_max, [getattr(cmap, "gain", 1.0)]]
+    if kind == 2:
+        parts += [np.concatenate([tab[0] for tab in cmap.tables]), np.concatenate([tab[1] for tab in cmap.tables]),
+                  [tab[2] for tab in cmap.tables]]
+    return np.concatenate([np.asarray(a, dtype=float).ravel() for a in parts])
+
+
+def aw_time_value(value, who):
+    """A positive, finite anti-windup tracking time T_aw [s]."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigurationError(f"{who}.aw_time must be a number [s], got {value!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ConfigurationError(f"{who}.aw_time must be finite and > 0 [s], got {v}")
+    return v
+
+
+def model_value(model, who):
+    """A design model: None or a 6-DOF matrix vehicle (M, D, g)."""
+    if model is not None:
+        require_matrix_vehicle(model, f"{who}.model")
+    return model
 
 
 def expand(dofs, values):

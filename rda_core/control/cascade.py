@@ -1,6 +1,7 @@
 """Cascade controller: nonlinear PD heading loop, velocity loops, bounded thrust allocation.
 
-Outer loops (NED, eta~ = eta - eta_d, angles wrapped; regulation, eta_d' = 0)::
+Outer loops (NED, eta~ = eta - eta_d, angles wrapped; regulation, eta_d' = 0; the law's one
+definition is :func:`rda_core.laws.cascade.cascade`)::
 
     heading:   tau_N = -Kp_psi ssa(psi - psi_d) - Kd_psi r + D_quad,r |r| r
     position:  v_d   = -v_max tanh(K_o (p - p_d) / v_max)        NED velocity reference
@@ -17,7 +18,9 @@ Allocation (inner-most loop): the thruster forces f solve the weighted bounded
 least squares ``min ||W (T_a f - tau_a)||`` (W: each row divided by its DOF's
 thrust authority, roll and pitch rows weighted 10 times so that attitude
 wins when the demand is infeasible) subject to ``f_min <= f <= f_max``
-(:func:`scipy.optimize.lsq_linear`) on the rows T_a of the actuated DOFs,
+on the rows T_a of the actuated DOFs (an exact active-set solve,
+:func:`rda_core.laws.cascade.box_qp`, with a 1e-10 relative Tikhonov term
+that picks one force vector where several give the same generalised force),
 so the commands honour the thrust limits by construction (the allocation
 redistributes thrust instead of clipping it); ``allocation="pinv"`` uses the
 pseudo-inverse and lets the actuators clip.  The law is "nonlinear PD": the
@@ -33,21 +36,26 @@ controlled position DOF; K_v [N s/m].
 """
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from rda_core.control import _base as B
 from rda_core.errors import ConfigurationError
 
+#: regularisation of the bounded least squares, relative to the mean diagonal of A'A
+#: (makes the thruster forces unique when several give the same generalised force)
+BVLS_REGULARISATION = 1e-10
 
-class CascadeHeading:
+
+class CascadeHeading(B.Controller):
     """Heading autopilot + position/velocity cascade with bounded allocation.
+
+    The law's one definition is :func:`rda_core.laws.cascade.cascade`.
 
     Parameters
     ----------
     Kp_psi, Kd_psi : float
-        Heading PD gains [N m/rad], [N m s/rad].
+        Heading PD gains [N m/rad], [N m s/rad] (>= 0).
     K_o, v_max, K_v : sequence of float, optional
-        One per DOF of ``position_dofs`` ([1/s], [m/s], [N s/m]).
+        One per DOF of ``position_dofs`` ([1/s] >= 0, [m/s] > 0, [N s/m] >= 0).
     position_dofs : sequence of str
         Subset of ``x y z`` also controlled (default all three).
     allocation : {"bounded", "pinv"}
@@ -55,26 +63,38 @@ class CascadeHeading:
         Design model for D and g (default the vehicle bound to).
     """
 
+    GAINS = (B.Gain("Kp_psi", ("N m/rad", "N m/rad"), 1e-3, 1e5, description="heading stiffness"),
+             B.Gain("Kd_psi", ("N m s/rad", "N m s/rad"), 0.0, 1e5, description="heading damping"),
+             B.Gain("K_o", ("1/s", "1/s"), 1e-3, 1e2, description="position-loop bandwidth"),
+             B.Gain("v_max", ("m/s", "m/s"), 1e-3, 1e2, positive=True, tunable=False,
+                    description="speed limit of the position loop"),
+             B.Gain("K_v", ("N s/m", "N s/m"), 0.0, 1e5, description="velocity-loop gain"))
+
     def __init__(self, Kp_psi, Kd_psi, K_o=(), v_max=(), K_v=(), position_dofs=("x", "y", "z"),
                  allocation="bounded", model=None):
-        self.position_dofs = tuple(position_dofs)
-        if any(d not in ("x", "y", "z") for d in self.position_dofs):
-            raise ConfigurationError(f"CascadeHeading.position_dofs must be from x, y, z, got {self.position_dofs}")
-        n = len(self.position_dofs)
-        self.Kp_psi = float(B.gain_vector("Kp_psi", Kp_psi, 1, "CascadeHeading")[0])
-        self.Kd_psi = float(B.gain_vector("Kd_psi", Kd_psi, 1, "CascadeHeading")[0])
-        self.K_o = B.gain_vector("K_o", K_o, n, "CascadeHeading")
-        self.v_max = B.gain_vector("v_max", v_max, n, "CascadeHeading", allow_zero=False)
-        self.K_v = B.gain_vector("K_v", K_v, n, "CascadeHeading")
+        who = "CascadeHeading"
+        position_dofs = tuple(position_dofs)
+        if any(d not in ("x", "y", "z") for d in position_dofs) or len(set(position_dofs)) != len(position_dofs):
+            raise ConfigurationError(f"CascadeHeading.position_dofs must be distinct names from x, y, z, "
+                                     f"got {position_dofs}")
+        n = len(position_dofs)
         if allocation not in ("bounded", "pinv"):
             raise ConfigurationError(f"CascadeHeading.allocation must be 'bounded' or 'pinv', got {allocation!r}")
-        self.allocation = allocation
-        self.model = model
-        self.dofs = self.position_dofs + ("psi",)
+        self._freeze(Kp_psi=float(B.gain_vector("Kp_psi", Kp_psi, 1, who)[0]),
+                     Kd_psi=float(B.gain_vector("Kd_psi", Kd_psi, 1, who)[0]),
+                     K_o=B.gain_vector("K_o", K_o, n, who),
+                     v_max=B.gain_vector("v_max", v_max, n, who, allow_zero=False),
+                     K_v=B.gain_vector("K_v", K_v, n, who), position_dofs=position_dofs,
+                     allocation=allocation, model=B.model_value(model, who))
+        object.__setattr__(self, "dofs", position_dofs + ("psi",))
 
-    def __repr__(self):
-        return (f"CascadeHeading(Kp_psi={self.Kp_psi:g}, Kd_psi={self.Kd_psi:g}, K_o={self.K_o.tolist()}, "
-                f"v_max={self.v_max.tolist()}, K_v={self.K_v.tolist()}, allocation={self.allocation!r})")
+    @classmethod
+    def applies_to(cls, vehicle):
+        """A 6-DOF matrix vehicle whose thrusters act on yaw."""
+        ok, why = super().applies_to(vehicle)
+        if ok and "r" not in (getattr(vehicle, "actuated_dofs", None) or B.BODY_DOFS):
+            return False, f"CascadeHeading: {B.vehicle_name(vehicle)!r} cannot actuate yaw"
+        return ok, why
 
     @classmethod
     def default_for(cls, vehicle, bandwidth=None, **options):
@@ -87,7 +107,7 @@ class CascadeHeading:
         half the DOF's thrust authority.
         """
         B.require_matrix_vehicle(vehicle, "CascadeHeading")
-        act = getattr(vehicle, "actuated_dofs", B.BODY_DOFS)
+        act = getattr(vehicle, "actuated_dofs", None) or B.BODY_DOFS
         pos = tuple(d for d in options.pop("position_dofs", ("x", "y", "z")) if B.ETA_TO_DOF[d] in act)
         if "r" not in act:
             raise ConfigurationError(f"CascadeHeading: {B.vehicle_name(vehicle)!r} cannot actuate yaw")
@@ -107,77 +127,36 @@ class CascadeHeading:
                    model=vehicle, **options)
 
     def bind(self, vehicle, actuators=None):
+        """The law as a block of the plant (no states)."""
         B.require_matrix_vehicle(vehicle, "CascadeHeading")
         B.check_actuated(vehicle, self.dofs, "CascadeHeading")
-        return BoundCascadeHeading(self, B.design_model(self, vehicle), vehicle, actuators)
-
-
-class BoundCascadeHeading(B.BatchedBlock):
-    """:class:`CascadeHeading` bound to a vehicle (a block without states)."""
-
-    setpoint_names = B.SETPOINT_NAMES
-    setpoint_units = B.SETPOINT_UNITS
-    state_names = ()
-    state_units = ()
-    default_atol = ()
-
-    def __init__(self, ctl, model, vehicle, actuators):
-        self.controller = ctl
-        self.alloc = B.SaturatingAllocation(vehicle, actuators, "auto")
+        model = B.design_model(self, vehicle)
+        alloc = B.SaturatingAllocation(vehicle, actuators, "auto")
         act = getattr(vehicle, "actuated_dofs", None) or B.BODY_DOFS
-        self._rows = [B.BODY_DOFS.index(d) for d in act]
-        self._Ta = np.asarray(vehicle.T, dtype=float)[self._rows]
-        self._pos = [B.ETA_NAMES.index(d) for d in ctl.position_dofs]
-        self._Dl = np.asarray(model.D_lin, dtype=float)
-        self._Dq = np.asarray(model.D_quad, dtype=float)
-        self._g = B.restoring_function(model)
-        # roll and pitch levelling (phi_d = theta_d = 0) where the thrusters can act on them
-        self._auth = np.where(self.alloc.dof_authority() > 0, self.alloc.dof_authority(), np.inf)
+        rows = [B.BODY_DOFS.index(d) for d in act]
+        Ta = np.asarray(vehicle.T, dtype=float)[rows]
+        authority = alloc.dof_authority()
+        auth = np.where(authority > 0, authority, np.inf)
         # rows normalised by each DOF's authority; roll and pitch weighted 10x (attitude first)
-        auth_rows = self._auth[self._rows]
-        self._row_weights = np.array([(10.0 if d in ("p", "q") else 1.0) for d in act]) / \
+        auth_rows = auth[rows]
+        weights = np.array([(10.0 if d in ("p", "q") else 1.0) for d in act]) / \
             np.where(np.isfinite(auth_rows), auth_rows, 1.0)
-        self._TaW = self._Ta * self._row_weights[:, None]
-        self._level = None
+        A = Ta * weights[:, None]
+        H = A.T @ A
+        H = H + BVLS_REGULARISATION * max(np.trace(H) / H.shape[0], 1e-300) * np.eye(H.shape[0])
+        level, kp, kd = 0.0, np.zeros(2), np.zeros(2)
         if "p" in act and "q" in act:
-            dofs = ("phi", "theta")
-            w = B.bandwidths(vehicle, actuators, dofs)
+            # roll and pitch levelling (phi_d = theta_d = 0) where the thrusters can act on them
+            w = B.bandwidths(vehicle, actuators, ("phi", "theta"))
             m, d = np.diag(model.M)[3:5], np.diag(model.D_lin)[3:5]
-            self._level = B.pd_pole_placement(m, d, w)
+            kp, kd = B.pd_pole_placement(m, d, w)
+            level = 1.0
+        pos = [B.ETA_NAMES.index(d) for d in self.position_dofs]
+        p = np.concatenate([[len(pos)], pos, self.K_o, self.v_max, self.K_v, [self.Kp_psi, self.Kd_psi, level],
+                            kp, kd, np.where(np.isfinite(auth), auth, 0.0),
+                            [1.0 if self.allocation == "bounded" else 0.0, len(rows), A.shape[1]], rows,
+                            A.ravel(), weights, H.ravel(), B.model_parameters(model), alloc.parameters()])
+        return B.BoundController(self, "rda_core.laws.cascade:cascade", p, (), (), alloc.A.shape[0])
 
-    def initial_state(self):
-        return np.zeros(0)
 
-    def law(self, t, xv, xc, sp):
-        c = self.controller
-        nu, eta = xv[:, :6], xv[:, 6:12]
-        n = xv.shape[0]
-        e = B.eta_error(eta, np.broadcast_to(sp, eta.shape))
-        R = B.rotation(eta)
-        tau = np.zeros((n, 6))
-        if self._pos:
-            v_ned = np.zeros((n, 3))
-            v_ned[:, self._pos] = -c.v_max * np.tanh(c.K_o * e[:, self._pos] / c.v_max)
-            nu_d = B.mv(R.transpose(0, 2, 1), v_ned)
-            kv = np.zeros(3)
-            kv[self._pos] = c.K_v
-            ff = nu_d @ self._Dl[:3, :3].T + self._Dq[:3] * np.abs(nu[:, :3]) * nu_d
-            tau[:, :3] = ff + kv * (nu_d - nu[:, :3])
-        if self._level is not None:
-            kp, kd = self._level
-            tau[:, 3:5] = -kp * e[:, 3:5] - kd * nu[:, 3:5]
-        r = nu[:, 5]
-        tau[:, 5] = -c.Kp_psi * e[:, 5] - c.Kd_psi * r + self._Dq[5] * np.abs(r) * r
-        tau += self._g(eta) * np.array([1, 1, 1, 0, 0, 0])
-        # demands beyond a DOF's own authority cannot be met anyway; clipping them keeps the
-        # least-squares trade-off from sacrificing the other DOFs (roll, pitch) to one huge demand
-        tau = np.clip(tau, -self._auth, self._auth)
-        if c.allocation == "pinv":
-            cmd, _ = self.alloc(tau, R)
-            return np.zeros((n, 0)), cmd
-        cm = self.alloc.cmap
-        bounds = (cm.f_min, cm.f_max)
-        Wt = self._row_weights
-        f = np.array([lsq_linear(self._TaW, Wt * tau[k, self._rows], bounds=bounds, method="bvls").x
-                      for k in range(n)])
-        return np.zeros((n, 0)), cm(f)
+__all__ = ["CascadeHeading"]

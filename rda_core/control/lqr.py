@@ -1,4 +1,4 @@
-"""LQR (with optional integral action) designed on :func:`rda.linearize` with python-control.
+"""LQR (with optional integral action) designed on :func:`rda.linearize` (law: :func:`rda_core.laws.lqr.lqr`).
 
 Design
 ------
@@ -12,9 +12,10 @@ Design
    at U0, cruise at 1.5 m/s) for the others.
 3. The feedback state: all plant states but the positions that are neither
    tracked nor steady (DSRV: x; NPS AUV: x, y), augmented with the integrals
-   of the tracked-output errors.  ``K = ct.lqr(A, B, Q, R)`` with Bryson
+   of the tracked-output errors.  ``K = lqr(A, B, Q, R)`` with Bryson
    weights ``Q = diag(1/s_i^2)``, ``R = diag(1/u_max^2)`` (scales in
-   :data:`STATE_SCALES`).
+   :data:`STATE_SCALES`), solved by :func:`rda_core.analysis.riccati.lqr_gain`
+   (relative Riccati residual <= 1e-9).
 
 Control law (delta = deviation from the operating point)::
 
@@ -63,34 +64,91 @@ def _force_space_actuators(vehicle, cmap):
     raise ConfigurationError(f"LQR: no force-space model of actuators {type(acts).__name__}")
 
 
-class LQR:
+def _riccati_gain(A, B_, Q, R, who):
+    """K of the LQR problem: :func:`rda_core.analysis.riccati.lqr_gain` (accurate, residual-checked)."""
+    from rda_core.analysis.riccati import lqr_gain
+    from rda_core.errors import RiccatiError
+    try:
+        K, _, residual = lqr_gain(A, B_, Q, R)
+    except RiccatiError as exc:
+        raise ConfigurationError(f"LQR design failed for {who!r}: {exc}") from None
+    return K, residual
+
+
+class LQR(B.Controller):
     """Linear-quadratic regulator on the linearised vehicle (+ thrusters).
 
     Build it with :meth:`default_for`; the design is stored (gain ``K``,
-    operating point, feedback states) and bound to the same vehicle.
+    operating point, feedback states) and bound to a vehicle with the same
+    states.  The law's one definition is :func:`rda_core.laws.lqr.lqr`.
+
+    Parameters
+    ----------
+    K : array_like (n_u, n_fb + n_act + n_int)
+        Feedback gain (finite), in the design's units.
+    design : dict
+        What :meth:`default_for` stores: ``outputs``, ``fb``, ``n_act``,
+        ``n_int``, ``x0``, ``u0``, ``A_act``, ``B_act``, ``u_lim``,
+        ``matrix``, ``names`` (and ``linearization``, ``residual``).
+    anti_windup : bool
+    aw_time : float  [s], > 0
+    model : vehicle, optional  the design vehicle
 
     Attributes
     ----------
-    K : ndarray (n_u, n_fb + n_act + n_int)
+    K : ndarray (read-only)
     outputs : tuple of str   tracked outputs
     linearization : rda_core.Linearization
     """
 
-    def __init__(self, K, design, anti_windup=True, aw_time=1.0):
-        self.K = np.asarray(K, dtype=float)
-        self.design = design
-        self.outputs = design["outputs"]
-        self.dofs = self.outputs
-        self.anti_windup = bool(anti_windup)
-        self.aw_time = float(aw_time)
+    #: LQR is tuned through its Bryson scales (default_for), not gain by gain
+    GAINS = ()
+
+    def __init__(self, K, design, anti_windup=True, aw_time=1.0, model=None):
+        K = np.atleast_2d(np.asarray(K, dtype=float))
+        try:
+            n_u = len(design["u0"])
+            n_cols = len(design["fb"]) + int(design["n_act"]) + int(design["n_int"])
+            outputs = tuple(design["outputs"])
+        except (KeyError, TypeError) as exc:
+            raise ConfigurationError(f"LQR.design is incomplete ({exc}); build the LQR with LQR.default_for") \
+                from None
+        if K.shape != (n_u, n_cols):
+            raise ConfigurationError(f"LQR.K must be {n_u} x {n_cols} (inputs x feedback states), got {K.shape}")
+        if not np.all(np.isfinite(K)):
+            raise ConfigurationError("LQR.K must be finite")
+        self._freeze(K=K, design=dict(design), anti_windup=bool(anti_windup),
+                     aw_time=B.aw_time_value(aw_time, "LQR"), model=model)
+        object.__setattr__(self, "outputs", outputs)
+        object.__setattr__(self, "dofs", outputs)
+
+    @property
+    def linearization(self):
+        """The linearisation the gain was designed on (or None)."""
+        return self.design.get("linearization")
 
     def __repr__(self):
         return f"LQR(outputs={self.outputs}, K shape {self.K.shape}, integral={self.design['n_int'] > 0})"
 
     @classmethod
+    def applies_to(cls, vehicle):
+        """6-DOF matrix vehicles and the fin-actuated vehicles (anything :func:`rda.linearize` takes with a depth)."""
+        names = tuple(getattr(vehicle, "state_names", ()))
+        if names[:12] == B.STATE_NAMES and hasattr(vehicle, "T"):
+            return True, ""
+        if "z" in names and hasattr(vehicle, "input_limits"):
+            return True, ""
+        return False, (f"LQR needs a 6-DOF matrix vehicle or a vehicle with a depth state z; "
+                       f"{B.vehicle_name(vehicle)!r} has states {names}")
+
+    @classmethod
     def default_for(cls, vehicle, outputs=None, integral=True, scales=None, integral_scale=0.5,
                     anti_windup=True):
         """Design an LQR for ``vehicle`` (see the module docstring).
+
+        The gain comes from :func:`rda_core.analysis.riccati.lqr_gain` (balanced
+        Schur solve with Newton refinement; relative CARE residual <= 1e-9,
+        stored as ``design["residual"]``).
 
         Parameters
         ----------
@@ -157,23 +215,53 @@ class LQR:
             [1.0 / integral_scale ** 2] * n_int
         umax = np.minimum(np.abs(u_lim[:, 0]), np.abs(u_lim[:, 1]))
         R = np.diag(1.0 / umax ** 2)
-        try:
-            import control as ct  # deferred: python-control costs ~1 s to import
-            K, _, _ = ct.lqr(Aa, Ba, np.diag(q), R)
-        except Exception as exc:  # python-control raises ValueError/ControlArgument for non-stabilisable pairs
-            raise ConfigurationError(f"LQR design failed for {B.vehicle_name(vehicle)!r}: {exc}") from None
+        K, residual = _riccati_gain(Aa, Ba, np.diag(q), R, B.vehicle_name(vehicle))
         design = {"outputs": outputs, "fb": fb, "n_act": len(act_idx), "n_int": n_int, "x0": lin.x0,
                   "u0": lin.u0, "A_act": A[np.ix_(act_idx, act_idx)], "B_act": Bm[act_idx],
-                  "u_lim": u_lim, "matrix": matrix, "names": names, "linearization": lin}
-        ctl = cls(K, design, anti_windup=anti_windup)
-        ctl.linearization = lin
-        ctl.model = vehicle
-        return ctl
+                  "u_lim": u_lim, "matrix": matrix, "names": names, "linearization": lin,
+                  "residual": residual}
+        return cls(K, design, anti_windup=anti_windup, model=vehicle)
 
     def bind(self, vehicle, actuators=None):
-        if tuple(vehicle.state_names) != self.design["names"]:
+        """The law as a block of the plant (states: the actuator-model copy, then the integrals)."""
+        d = self.design
+        if tuple(vehicle.state_names) != tuple(d["names"]):
             raise ConfigurationError("LQR: bound to a vehicle with other states than the design vehicle")
-        return BoundLQR(self, vehicle, actuators)
+        names = tuple(d["names"])
+        nv = len(names)
+        x0 = np.asarray(d["x0"], dtype=float)
+        x0v, xa0 = x0[:nv], x0[nv:]
+        outputs = tuple(d["outputs"])
+        out_state = [names.index(o) for o in outputs]
+        out_eta = [B.ETA_NAMES.index(o) for o in outputs]
+        fb = list(d["fb"])
+        na, ni = int(d["n_act"]), int(d["n_int"])
+        m = len(d["u0"])
+        K = self.K
+        nfb = len(fb)
+        Kfb, Ka, Kz = K[:, :nfb], K[:, nfb:nfb + na], K[:, nfb + na:]
+        Kzp = np.linalg.pinv(Kz) / self.aw_time if (ni and self.anti_windup) else np.zeros((ni, m))
+        lim = np.asarray(d["u_lim"], dtype=float)
+        psi_k = outputs.index("psi") if "psi" in outputs else -1
+        rot = bool(d["matrix"]) and "x" in outputs and "y" in outputs
+        ix = out_state.index(6) if rot else -1
+        iy = out_state.index(7) if rot else -1
+        mapped = bool(d["matrix"])
+        tail = []
+        if mapped:
+            cmap = B.CommandMap(vehicle, actuators)
+            tail = [B.allocation_parameters(np.zeros((m, 6)), np.zeros((6, m)), cmap)]
+        p = np.concatenate([[nv, na, ni, m, nfb, len(outputs), float(mapped), psi_k, float(rot), ix, iy],
+                            fb, out_state, out_eta, x0v, xa0, np.asarray(d["u0"], dtype=float), lim[:, 0], lim[:, 1],
+                            Kfb.ravel(), Ka.ravel(), Kz.ravel(), Kzp.ravel(),
+                            np.asarray(d["A_act"], dtype=float).ravel(), np.asarray(d["B_act"], dtype=float).ravel(),
+                            *tail])
+        state_names = tuple(f"xhat_{i}" for i in range(na)) + tuple(f"z_{o}" for o in outputs[:ni])
+        state_units = ("-",) * na + tuple("m s" if o in "xyz" else "rad s" for o in outputs[:ni])
+        bound = BoundLQR(self, "rda_core.laws.lqr:lqr", p, state_names, state_units, m)
+        bound.default_atol = (1e-4,) * na + (1e-6,) * ni
+        bound._x_init = np.concatenate([xa0, np.zeros(ni)])
+        return bound
 
 
 def lin_units(vehicle, acts):
@@ -183,62 +271,11 @@ def lin_units(vehicle, acts):
     return units
 
 
-class BoundLQR(B.BatchedBlock):
-    """:class:`LQR` bound to a vehicle."""
-
-    setpoint_names = B.SETPOINT_NAMES
-    setpoint_units = B.SETPOINT_UNITS
-
-    def __init__(self, ctl, vehicle, actuators):
-        d = ctl.design
-        self.controller = ctl
-        self.cmap = B.CommandMap(vehicle, actuators) if d["matrix"] else None
-        nx = len(d["names"])
-        self._x0v = d["x0"][:nx]
-        self._xa0 = d["x0"][nx:]
-        self._fb = d["fb"]
-        self._out_state = [d["names"].index(o) for o in d["outputs"]]
-        self._out_eta = [B.ETA_NAMES.index(o) for o in d["outputs"]]
-        self._psi = d["names"].index("psi") if "psi" in d["outputs"] else None
-        self._rot = d["matrix"] and "x" in d["outputs"] and "y" in d["outputs"]
-        nfb, na, ni = len(self._fb), d["n_act"], d["n_int"]
-        K = ctl.K
-        self._Kfb, self._Ka, self._Ki = K[:, :nfb], K[:, nfb:nfb + na], K[:, nfb + na:]
-        self._Ki_pinv = np.linalg.pinv(self._Ki) / ctl.aw_time if (ni and ctl.anti_windup) else None
-        self._u0, self._lim = d["u0"], d["u_lim"]
-        self._Aa, self._Ba = d["A_act"], d["B_act"]
-        self.state_names = tuple(f"xhat_{i}" for i in range(na)) + tuple(f"z_{o}" for o in d["outputs"][:ni])
-        self.state_units = ("-",) * na + tuple("m s" if o in "xyz" else "rad s" for o in d["outputs"][:ni])
-        self.default_atol = (1e-4,) * na + (1e-6,) * ni
-        self._na, self._ni = na, ni
+class BoundLQR(B.BoundController):
+    """:class:`LQR` bound to a vehicle: starts with the actuator-model copy at its operating point."""
 
     def initial_state(self):
-        return np.concatenate([self._xa0, np.zeros(self._ni)])
+        return self._x_init.copy()
 
-    def law(self, t, xv, xc, sp):
-        n = xv.shape[0]
-        sp = np.broadcast_to(sp, (n, 6))
-        e = xv - self._x0v
-        y_err = xv[:, self._out_state] - sp[:, self._out_eta]
-        e[:, self._out_state] = y_err
-        if self._psi is not None:
-            k = self._out_state.index(self._psi)
-            y_err[:, k] = B.wrap(y_err[:, k])
-            e[:, self._psi] = y_err[:, k]
-        if self._rot:
-            ix, iy = self._out_state.index(6), self._out_state.index(7)
-            psi = xv[:, 11]
-            c, s = np.cos(psi), np.sin(psi)
-            ex, ey = e[:, 6].copy(), e[:, 7].copy()
-            e[:, 6], e[:, 7] = c * ex + s * ey, -s * ex + c * ey
-            y_err[:, ix], y_err[:, iy] = e[:, 6], e[:, 7]
-        xa = xc[:, :self._na]
-        z = xc[:, self._na:]
-        u = self._u0 - e[:, self._fb] @ self._Kfb.T - (xa - self._xa0) @ self._Ka.T - z @ self._Ki.T
-        us = np.clip(u, self._lim[:, 0], self._lim[:, 1])
-        xa_dot = (xa - self._xa0) @ self._Aa.T + (us - self._u0) @ self._Ba.T
-        z_dot = y_err if self._ni else np.zeros((n, 0))
-        if self._Ki_pinv is not None:
-            z_dot = z_dot - (us - u) @ self._Ki_pinv.T
-        cmd = self.cmap(u) if self.cmap is not None else u
-        return np.concatenate([xa_dot, z_dot], axis=1), cmd
+
+__all__ = ["LQR", "STATE_SCALES"]

@@ -1,6 +1,7 @@
 """Nonlinear (Lyapunov-based) PID with restoring-force compensation (NOTES.md section 5).
 
-Control law (Fossen 2021, section 12.2; eta~ = eta - eta_d, angles wrapped)::
+Control law (Fossen 2021, section 12.2; eta~ = eta - eta_d, angles wrapped; its one
+definition is :func:`rda_core.laws.nonlinear_pid.nonlinear_pid`)::
 
     tau = g(eta) - J(eta)^T (Kp eta~ + Ki z) - Kd nu
     z'  = eta~ - delta / (Ki T_aw)            (back-calculation anti-windup)
@@ -31,21 +32,25 @@ import numpy as np
 
 from rda_core.control import _base as B
 
+_UNITS = {"Kp": ("N/m", "N m/rad"), "Ki": ("N/(m s)", "N m/(rad s)"), "Kd": ("N s/m", "N m s/rad")}
 
-class NonlinearPID:
+
+class NonlinearPID(B.Controller):
     """Lyapunov-based PID with restoring compensation on selected NED DOFs.
+
+    The law's one definition is :func:`rda_core.laws.nonlinear_pid.nonlinear_pid`.
 
     Parameters
     ----------
     Kp, Ki, Kd : sequence of float
-        One gain per DOF in ``dofs`` (>= 0); units in the module docstring.
-    dofs : sequence of str, optional
-        Controlled DOFs from ``x y z phi theta psi``; default the vehicle's
-        actuated DOFs at bind time (RRC ROV II: x, y, z, psi).
+        One gain per DOF in ``dofs`` (>= 0, finite); units in the module docstring.
+    dofs : sequence of str
+        Controlled DOFs from ``x y z phi theta psi`` (default x, y, z, psi;
+        :meth:`default_for` takes the vehicle's actuated DOFs).
     anti_windup : bool
         Back-calculation on the integrators (default True).
     aw_time : float
-        Tracking time constant T_aw of the back-calculation [s].
+        Tracking time constant T_aw of the back-calculation [s], > 0.
     allocation : str
         ``"auto"`` or a linear method of :class:`~rda_core.thrusters.Allocator`.
     model : MatrixVehicle, optional
@@ -53,21 +58,19 @@ class NonlinearPID:
         :meth:`default_for` sets it, so a perturbed plant keeps the nominal law.
     """
 
+    GAINS = (B.Gain("Kp", _UNITS["Kp"], 1e-3, 1e5, description="proportional gain (NED error)"),
+             B.Gain("Ki", _UNITS["Ki"], 0.0, 1e5, description="integral gain"),
+             B.Gain("Kd", _UNITS["Kd"], 0.0, 1e5, description="damping gain on the body velocity"))
+
     def __init__(self, Kp, Ki, Kd, dofs=("x", "y", "z", "psi"), anti_windup=True, aw_time=1.0,
                  allocation="auto", model=None):
-        self.dofs = B.check_dofs(dofs, "NonlinearPID")
-        n = len(self.dofs)
-        self.Kp = B.gain_vector("Kp", Kp, n, "NonlinearPID")
-        self.Ki = B.gain_vector("Ki", Ki, n, "NonlinearPID")
-        self.Kd = B.gain_vector("Kd", Kd, n, "NonlinearPID")
-        self.anti_windup = bool(anti_windup)
-        self.aw_time = float(aw_time)
-        self.allocation = allocation
-        self.model = model
-
-    def __repr__(self):
-        return (f"NonlinearPID(Kp={self.Kp.tolist()}, Ki={self.Ki.tolist()}, Kd={self.Kd.tolist()}, "
-                f"dofs={self.dofs})")
+        who = "NonlinearPID"
+        dofs = B.check_dofs(dofs, who)
+        n = len(dofs)
+        self._freeze(Kp=B.gain_vector("Kp", Kp, n, who), Ki=B.gain_vector("Ki", Ki, n, who),
+                     Kd=B.gain_vector("Kd", Kd, n, who), dofs=dofs, anti_windup=bool(anti_windup),
+                     aw_time=B.aw_time_value(aw_time, who), allocation=str(allocation),
+                     model=B.model_value(model, who))
 
     @classmethod
     def default_for(cls, vehicle, bandwidth=None, damping=1.0, **options):
@@ -83,6 +86,7 @@ class NonlinearPID:
         vehicle : MatrixVehicle
         bandwidth : float or sequence, optional  [rad/s]
         damping : float  relative damping of the PD poles
+        **options : other constructor arguments (dofs, anti_windup, aw_time, allocation)
         """
         B.require_matrix_vehicle(vehicle, "NonlinearPID")
         dofs = options.pop("dofs", B.default_dofs(vehicle))
@@ -95,46 +99,19 @@ class NonlinearPID:
         return cls(Kp, Kp * w / 10.0, Kd, dofs=dofs, model=vehicle, **options)
 
     def bind(self, vehicle, actuators=None):
+        """The law as a block of the plant (design model: :attr:`model`, else ``vehicle``)."""
         B.require_matrix_vehicle(vehicle, "NonlinearPID")
         B.check_actuated(vehicle, self.dofs, "NonlinearPID")
-        return BoundNonlinearPID(self, B.design_model(self, vehicle), B.SaturatingAllocation(
-            vehicle, actuators, self.allocation))
+        alloc = B.SaturatingAllocation(vehicle, actuators, self.allocation)
+        idx = [B.ETA_NAMES.index(d) for d in self.dofs]
+        ki = self.Ki
+        aw = np.where(ki > 0, 1.0 / (np.where(ki > 0, ki, 1.0) * self.aw_time), 0.0) if self.anti_windup \
+            else np.zeros(len(ki))
+        p = np.concatenate([[len(idx)], idx, self.Kp, self.Ki, self.Kd, aw,
+                            B.model_parameters(B.design_model(self, vehicle)), alloc.parameters()])
+        names, units = B.integral_state_names("z", self.dofs)
+        return B.BoundController(self, "rda_core.laws.nonlinear_pid:nonlinear_pid", p, names, units,
+                                 alloc.A.shape[0])
 
 
-class BoundNonlinearPID(B.BatchedBlock):
-    """:class:`NonlinearPID` bound to a vehicle (block of the plant)."""
-
-    setpoint_names = B.SETPOINT_NAMES
-    setpoint_units = B.SETPOINT_UNITS
-
-    def __init__(self, ctl, model, alloc):
-        self.controller = ctl
-        self.alloc = alloc
-        self.state_names = tuple(f"z_{d}" for d in ctl.dofs)
-        self.state_units = tuple("m s" if d in ("x", "y", "z") else "rad s" for d in ctl.dofs)
-        self.default_atol = (1e-6,) * len(ctl.dofs)
-        self._idx = [B.ETA_NAMES.index(d) for d in ctl.dofs]
-        self._g = B.restoring_function(model)
-        self._Kp, self._Ki, self._Kd = (B.expand(ctl.dofs, k) for k in (ctl.Kp, ctl.Ki, ctl.Kd))
-        ki = ctl.Ki
-        self._aw = np.where(ki > 0, 1.0 / (np.where(ki > 0, ki, 1.0) * ctl.aw_time), 0.0) \
-            if ctl.anti_windup else np.zeros(len(ki))
-        self._has_i = ki > 0
-
-    def initial_state(self):
-        return np.zeros(len(self.state_names))
-
-    def law(self, t, xv, xc, sp):
-        nu, eta = xv[:, :6], xv[:, 6:12]
-        e = B.eta_error(eta, np.broadcast_to(sp, eta.shape))
-        z6 = np.zeros_like(e)
-        z6[:, self._idx] = xc
-        R = B.rotation(eta)
-        Tt, _ = B.attitude_transform(eta)
-        fb = self._Kp * e + self._Ki * z6                       # NED feedback (N, 6)
-        tau = self._g(eta) - self._Kd * nu
-        tau[:, :3] -= B.mv(R.transpose(0, 2, 1), fb[:, :3])
-        tau[:, 3:] -= B.mv(Tt.transpose(0, 2, 1), fb[:, 3:])
-        cmd, delta = self.alloc(tau, R)
-        zdot = np.where(self._has_i, e[:, self._idx] - delta[:, self._idx] * self._aw, 0.0)
-        return zdot, cmd
+__all__ = ["NonlinearPID"]

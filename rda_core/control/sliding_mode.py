@@ -1,7 +1,7 @@
 """Hybrid passivity-based / sliding-mode controller (Slotine & Li; NOTES.md section 5).
 
-Control law, for a constant (or slowly varying) set point eta_d, eta~ = eta - eta_d
-(angles wrapped)::
+Control law (its one definition is :func:`rda_core.laws.sliding_mode.sliding_mode`), for a
+constant (or slowly varying) set point eta_d, eta~ = eta - eta_d (angles wrapped)::
 
     eta_r' = -v_max tanh(Lambda eta~ / v_max)        reference velocity [m/s, rad/s]
     s      = eta' - eta_r'                           sliding variable (NED)
@@ -36,7 +36,7 @@ enters the layer and stays there: ``|s_i| <= phi_i``.  On the layer the error
 obeys ``eta~' = -v_max tanh(Lambda eta~/v_max) + s``, hence, once the layer is
 reached, ``|eta~_i| <= (v_max_i / Lambda_i) artanh(phi_i / v_max_i)`` (about
 ``phi_i / Lambda_i`` for phi << v_max) after the transient has decayed.
-:meth:`BoundSlidingMode.error_bound` returns this bound; the tests assert it
+:meth:`SlidingMode.error_bound` returns this bound; the tests assert it
 under +-30 % mass and damping errors (while the thrusters are not saturated:
 saturation makes Delta as large as the unmet demand).
 
@@ -51,43 +51,67 @@ import numpy as np
 
 from rda_core.control import _base as B
 
+_UNITS = {"Lambda": ("1/s", "1/s"), "K_d": ("N s/m", "N m s/rad"), "K_s": ("N", "N m"),
+          "phi": ("m/s", "rad/s"), "v_max": ("m/s", "rad/s")}
+_GAINS = (B.Gain("Lambda", _UNITS["Lambda"], 1e-3, 1e2, positive=True, description="surface bandwidth"),
+          B.Gain("K_d", _UNITS["K_d"], 0.0, 1e5, description="linear damping of s"),
+          B.Gain("K_s", _UNITS["K_s"], 0.0, 1e5, description="switching (robustness) gain"),
+          B.Gain("phi", _UNITS["phi"], 1e-4, 1e2, positive=True, tunable=False,
+                 description="boundary-layer thickness"))
 
-class SlidingMode:
+
+def _speed_limits(v_max, n, who):
+    """v_max per DOF: > 0, inf allowed (unlimited); None: unlimited everywhere."""
+    if v_max is None:
+        return np.full(n, np.inf)
+    vm = np.atleast_1d(np.asarray(v_max, dtype=float))
+    if vm.shape == (1,) and n > 1:
+        vm = np.full(n, vm[0])
+    if vm.shape != (n,):
+        raise B.ConfigurationError(f"{who}.v_max needs {n} values (one per DOF), got {vm.shape[0]}")
+    if np.any(np.isnan(vm)) or np.any(vm <= 0):
+        raise B.ConfigurationError(f"{who}.v_max must be > 0 (inf: unlimited), got {vm.tolist()}")
+    return vm.copy()
+
+
+class SlidingMode(B.Controller):
     """Passivity + sliding-mode hybrid with a boundary layer (see module docstring).
+
+    The law's one definition is :func:`rda_core.laws.sliding_mode.sliding_mode`.
 
     Parameters
     ----------
     Lambda, K_d, K_s, phi : sequence of float
-        One value per DOF of ``dofs``; units in the module docstring.
+        One value per DOF of ``dofs``; units in the module docstring
+        (Lambda, phi > 0; K_d, K_s >= 0).
     v_max : sequence of float, optional
-        Reference-velocity limit per DOF [m/s, rad/s]; default unlimited.
+        Reference-velocity limit per DOF [m/s, rad/s] (> 0, ``inf`` allowed);
+        default unlimited.
     dofs : sequence of str
     allocation : str
     model : MatrixVehicle, optional
         Design model (M, C, D, g); default the vehicle bound to.
+    anti_windup, aw_time
+        Accepted for a uniform interface; without an integrator they have no effect.
     """
 
     integral = False
     name = "SlidingMode"
+    law = "rda_core.laws.sliding_mode:sliding_mode"
+    GAINS = _GAINS + (B.Gain("v_max", _UNITS["v_max"], 1e-3, np.inf, positive=True, tunable=False,
+                             description="reference-velocity limit"),)
 
     def __init__(self, Lambda, K_d, K_s, phi, v_max=None, dofs=("x", "y", "z", "psi"), allocation="auto",
                  model=None, anti_windup=True, aw_time=1.0):
         who = self.name
-        self.dofs = B.check_dofs(dofs, who)
-        n = len(self.dofs)
-        self.Lambda = B.gain_vector("Lambda", Lambda, n, who, allow_zero=False)
-        self.K_d = B.gain_vector("K_d", K_d, n, who)
-        self.K_s = B.gain_vector("K_s", K_s, n, who)
-        self.phi = B.gain_vector("phi", phi, n, who, allow_zero=False)
-        self.v_max = np.full(n, np.inf) if v_max is None else B.gain_vector("v_max", v_max, n, who, False)
-        self.allocation = allocation
-        self.model = model
-        self.anti_windup = bool(anti_windup)
-        self.aw_time = float(aw_time)
-
-    def __repr__(self):
-        return (f"{self.name}(Lambda={self.Lambda.tolist()}, K_d={self.K_d.tolist()}, K_s={self.K_s.tolist()}, "
-                f"phi={self.phi.tolist()}, v_max={self.v_max.tolist()}, dofs={self.dofs})")
+        dofs = B.check_dofs(dofs, who)
+        n = len(dofs)
+        vm = _speed_limits(v_max, n, who)
+        self._freeze(Lambda=B.gain_vector("Lambda", Lambda, n, who, allow_zero=False),
+                     K_d=B.gain_vector("K_d", K_d, n, who), K_s=B.gain_vector("K_s", K_s, n, who),
+                     phi=B.gain_vector("phi", phi, n, who, allow_zero=False), v_max=vm, dofs=dofs,
+                     allocation=str(allocation), model=B.model_value(model, who),
+                     anti_windup=bool(anti_windup), aw_time=B.aw_time_value(aw_time, who))
 
     @classmethod
     def default_for(cls, vehicle, bandwidth=None, error_band=0.02, robustness=0.2, layer_bandwidth=3.0,
@@ -129,96 +153,31 @@ class SlidingMode:
         phi = np.maximum(w * error_band, K_s / (m * layer_bandwidth))
         return cls(Lambda=w, K_d=m * w, K_s=K_s, phi=phi, v_max=v_max, dofs=dofs, model=vehicle, **options)
 
-    def bind(self, vehicle, actuators=None):
-        B.require_matrix_vehicle(vehicle, self.name)
-        B.check_actuated(vehicle, self.dofs, self.name)
-        return BoundSlidingMode(self, B.design_model(self, vehicle),
-                                B.SaturatingAllocation(vehicle, actuators, self.allocation))
-
-
-class BoundSlidingMode(B.BatchedBlock):
-    """:class:`SlidingMode` (or :class:`PIDSlidingMode`) bound to a vehicle."""
-
-    setpoint_names = B.SETPOINT_NAMES
-    setpoint_units = B.SETPOINT_UNITS
-
-    def __init__(self, ctl, model, alloc):
-        self.controller = ctl
-        self.alloc = alloc
-        dofs = ctl.dofs
-        self._idx = [B.ETA_NAMES.index(d) for d in dofs]
-        self._mask = B.expand(dofs, 1.0)
-        self._lam = B.expand(dofs, ctl.Lambda)
-        self._kd = B.expand(dofs, ctl.K_d)
-        self._ks = B.expand(dofs, ctl.K_s)
-        self._phi = B.expand(dofs, ctl.phi) + (1.0 - self._mask)
-        vm = np.full(6, np.inf)
-        vm[self._idx] = ctl.v_max
-        self._vmax = vm
-        self._limited = np.isfinite(vm)
-        self._vm = np.where(self._limited, vm, 1.0)
-        self._M = np.asarray(model.M, dtype=float)
-        self._Dl = np.asarray(model.D_lin, dtype=float)
-        self._Dq = np.asarray(model.D_quad, dtype=float)
-        self._g = B.restoring_function(model)
-        if ctl.integral:
-            self.state_names = tuple(f"z_{d}" for d in dofs)
-            self.state_units = tuple("m s" if d in ("x", "y", "z") else "rad s" for d in dofs)
-            # effective integral gain of s on the force [N/(m s)]: (K_d + D_lin) Lambda^2
-            ki = (ctl.K_d + np.diag(self._Dl)[self._idx]) * ctl.Lambda ** 2
-            self._aw = 1.0 / (ki * ctl.aw_time) if ctl.anti_windup else np.zeros(len(dofs))
-        else:
-            self.state_names = ()
-            self.state_units = ()
-        self.default_atol = (1e-6,) * len(self.state_names)
-
-    def initial_state(self):
-        return np.zeros(len(self.state_names))
-
     def error_bound(self):
         """Ultimate |eta~_i| on the boundary layer, per controlled DOF [m, rad] (module docstring)."""
-        c = self.controller
-        lam, phi = c.Lambda, c.phi
-        if c.integral:
-            # eta~ = s * p / (p + Lambda)^2: L1 norm of its impulse response is 2 / (e Lambda)
-            return 2.0 * phi / (np.e * lam)
-        vmax = c.v_max
+        lam, phi, vmax = self.Lambda, self.phi, self.v_max
         with np.errstate(invalid="ignore", divide="ignore"):
             limited = (vmax / lam) * np.arctanh(np.minimum(phi / vmax, 0.999999))
         return np.where(np.isfinite(vmax), limited, phi / lam)
 
-    def law(self, t, xv, xc, sp):
-        nu, eta = xv[:, :6], xv[:, 6:12]
-        e = B.eta_error(eta, np.broadcast_to(sp, eta.shape)) * self._mask
-        R = B.rotation(eta)
-        Tt, Ti = B.attitude_transform(eta)
-        etad = B.eta_dot(eta, nu, R, Tt)
-        lam = self._lam
-        if self.controller.integral:
-            z = np.zeros_like(e)
-            z[:, self._idx] = xc
-            # s = eta~' + 2 Lambda eta~ + Lambda^2 z
-            er_dot = -2.0 * lam * e - lam * lam * z
-            er_ddot = -2.0 * lam * etad * self._mask - lam * lam * e
+    def _aw(self, model):
+        return np.zeros(len(self.dofs))
+
+    def bind(self, vehicle, actuators=None):
+        """The law as a block of the plant (design model: :attr:`model`, else ``vehicle``)."""
+        B.require_matrix_vehicle(vehicle, self.name)
+        B.check_actuated(vehicle, self.dofs, self.name)
+        model = B.design_model(self, vehicle)
+        alloc = B.SaturatingAllocation(vehicle, actuators, self.allocation)
+        idx = [B.ETA_NAMES.index(d) for d in self.dofs]
+        vm = np.where(np.isfinite(self.v_max), self.v_max, 0.0)       # 0: unlimited
+        p = np.concatenate([[len(idx), 1.0 if self.integral else 0.0], idx, self.Lambda, self.K_d, self.K_s,
+                            self.phi, vm, self._aw(model), B.model_parameters(model), alloc.parameters()])
+        if self.integral:
+            names, units = B.integral_state_names("z", self.dofs)
         else:
-            lim, vm = self._limited, self._vm
-            th = np.tanh(lam * e / vm)
-            er_dot = np.where(lim, -vm * th, -lam * e)
-            er_ddot = np.where(lim, -lam * (1.0 - th * th), -lam) * etad * self._mask
-        s = etad * self._mask - er_dot
-        Rt = R.transpose(0, 2, 1)
-        nu_r = np.concatenate([B.mv(Rt, er_dot[:, :3]), B.mv(Ti, er_dot[:, 3:])], axis=1)
-        w = nu[:, 3:]
-        # d/dt (R^T v) = R^T v' - omega x (R^T v); angular part: T^-1 eta_r'' (d T^-1/dt neglected)
-        nu_r_dot = np.concatenate([B.mv(Rt, er_ddot[:, :3]) - np.cross(w, nu_r[:, :3]),
-                                   B.mv(Ti, er_ddot[:, 3:])], axis=1)
-        M = self._M
-        tau = (nu_r_dot @ M.T + B.coriolis_times(M, nu, nu_r) + nu_r @ self._Dl.T
-               + self._Dq * np.abs(nu) * nu_r + self._g(eta))
-        fb = self._kd * s + self._ks * np.clip(s / self._phi, -1.0, 1.0)
-        tau[:, :3] -= B.mv(Rt, fb[:, :3])
-        tau[:, 3:] -= B.mv(Tt.transpose(0, 2, 1), fb[:, 3:])
-        cmd, delta = self.alloc(tau, R)
-        if self.controller.integral:
-            return e[:, self._idx] - delta[:, self._idx] * self._aw, cmd
-        return np.zeros((xv.shape[0], 0)), cmd
+            names, units = (), ()
+        return B.BoundController(self, self.law, p, names, units, alloc.A.shape[0])
+
+
+__all__ = ["SlidingMode"]

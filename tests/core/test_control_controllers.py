@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 import rda_core as rda
+from rda_core import jit
+from rda_core import names as rda_names
 from rda_core import robustness as rb
 from rda_core.control import _base
 
@@ -48,18 +50,22 @@ def test_commands_go_through_the_thruster_curve(blue):
 
 @pytest.mark.parametrize("name", ["NonlinearPID", "SlidingMode", "PIDSlidingMode", "CascadeHeading", "LQR", "PID"])
 def test_batched_law_matches_scalar_kernel(rov, name):
+    """The batched evaluator of a law (rda_core.jit.block_batch) is the single-state law, row by row."""
     ctl = rda.control.CONTROLLERS[name].default_for(rov)
     bound = ctl.bind(rov, rov.default_actuators())
+    law, batch = jit.law_function(bound.law), jit.block_batch(bound.law)
     rng = np.random.default_rng(3)
     xv = rng.normal(size=(4, 12)) * 0.3
-    xc = rng.normal(size=(4, len(bound.state_names)))
-    sp = np.array(SETPOINT)
-    xc_dot, cmd = bound.batch_kernel()(0.0, xv, xc, sp)
-    step = bound.kernel()
+    nc, ny = len(bound.state_names), len(bound.output_names)
+    xc = rng.normal(size=(4, nc))
+    sp = np.array([SETPOINT], dtype=float)
+    DX, Y = np.empty((4, nc)), np.empty((4, ny))
+    batch(0.0, xc, sp, xv, bound.parameters()[None], DX, Y)
     for k in range(4):
-        d, c = step(0.0, xv[k].tolist(), xc[k].tolist(), sp.tolist())
-        assert np.allclose(d, xc_dot[k], rtol=1e-12, atol=1e-12)
-        assert np.allclose(c, cmd[k], rtol=1e-12, atol=1e-9)
+        d, c = np.empty(nc), np.empty(ny)
+        law(0.0, xc[k], sp[0], xv[k], bound.parameters(), d, c)
+        assert np.allclose(d, DX[k], rtol=1e-12, atol=1e-12)
+        assert np.allclose(c, Y[k], rtol=1e-12, atol=1e-9)
 
 
 def test_inapplicable_controllers_raise():
@@ -95,11 +101,21 @@ def test_lqr_nps_auv_depth_and_heading():
     assert res["u"].min() > 1.0  # still at speed
 
 
+def _eta_dot(eta, nu):
+    """J(eta) nu row by row (the kinematics law, rda_core.laws.kinematics.eta_dot)."""
+    from rda_core.laws.kinematics import eta_dot
+    out = np.empty_like(nu)
+    for k in range(len(eta)):
+        eta_dot(np.ascontiguousarray(eta[k]), np.ascontiguousarray(nu[k]), out[k])
+    return out
+
+
 def _sliding_variable(res, ctl, setpoint):
     """s = eta~' - eta_r' recomputed from the result (as in the law)."""
     eta, nu = res.eta, res.nu
-    ed = _base.eta_dot(eta, nu)
-    e = _base.eta_error(eta.copy(), np.broadcast_to(np.asarray(setpoint, float), eta.shape))
+    ed = _eta_dot(eta, nu)
+    e = eta - np.asarray(setpoint, float)
+    e[:, 3:] = (e[:, 3:] + np.pi) % (2 * np.pi) - np.pi
     idx = ACTUATED
     lam = ctl.Lambda
     if ctl.integral:
@@ -113,7 +129,7 @@ def test_sliding_modes_keep_their_error_bound_under_30_percent_errors(rov, name)
     """+-30 % mass and damping (both corners): the boundary layer is reached and kept,
     and the tracking error ends inside the documented bound (module docstrings)."""
     ctl = rda.control.CONTROLLERS[name].default_for(rov)
-    bound = ctl.bind(rov, rov.default_actuators()).error_bound()
+    bound = ctl.error_bound()
     samples = rb.sample(rov, 2, {"M": 0.3, "D": 0.3}, corners=np.array([[1, 1, 0, 0, 0], [-1, -1, 0, 0, 0]]))
     for k in range(2):
         res = rda.simulate(rb.sample_vehicle(samples, k, SETPOINT), 200, controller=ctl, setpoint=SETPOINT)
@@ -123,9 +139,15 @@ def test_sliding_modes_keep_their_error_bound_under_30_percent_errors(rov, name)
         assert np.all(np.abs(e[res.t >= 150]) <= bound), (name, k)
 
 
-def test_pid_default_for_refuses_curve_thrusters(blue):
-    with pytest.raises(rda.ConfigurationError, match="NonlinearPID"):
-        rda.control.PID.default_for(blue)
+def test_pid_maps_forces_through_the_inverse_thrust_curve(blue):
+    """The paper's PID on thrust-curve thrusters (BlueROV2's T200): its forces go through the inverse
+    curve (its commands are normalised, not newtons) and it reaches its set point."""
+    ctl = rda.control.PID.default_for(blue)
+    assert rda.control.PID.applies_to(blue) == (True, "")
+    res = rda.simulate(blue, 200, controller=ctl, setpoint=SETPOINT)
+    idx = [rda_names.ETA_NAMES.index(d) for d in ctl.dofs]
+    assert np.abs(res.eta[-1, idx] - np.array(SETPOINT)[idx]).max() < 0.02
+    assert np.abs(res.commands).max() < 1.5
 
 
 def test_anti_windup_limits_overshoot_under_saturation(rov):

@@ -38,13 +38,15 @@ def test_gradient_based_improves_and_respects_bounds(rov):
     out = tuning.tune(rov, rda.control.PID.paper(), 60.0, PAPER, method="L-BFGS-B", max_evaluations=26)
     assert out.final["objective"] < out.initial["objective"]
     assert out.n_evaluations <= 26
-    assert all(g >= 1e-3 for g in out.controller.Kp + out.controller.Ki + out.controller.Kd)
+    c = out.controller
+    assert np.all(np.concatenate([c.Kp, c.Ki, c.Kd]) >= 1e-3)
+    assert np.all(c.Kp <= 1e4)                      # PID.GAINS: Kp in [1e-3, 1e4]
 
 
 def test_seeded_reproducible(rov):
     a = tuning.tune(rov, rda.control.PID.paper(), 60.0, PAPER, max_evaluations=25, seed=4)
     b = tuning.tune(rov, rda.control.PID.paper(), 60.0, PAPER, max_evaluations=25, seed=4)
-    assert a.controller.Kp == b.controller.Kp and a.history == b.history
+    assert np.array_equal(a.controller.Kp, b.controller.Kp) and a.history == b.history
 
 
 def test_progress_and_cancel(rov):
@@ -74,6 +76,22 @@ def test_tune_sliding_mode_parameters(rov):
     out = tuning.tune(rov, start, 40.0, PAPER, max_evaluations=5, max_saturation=None)
     assert out.final["objective"] <= out.initial["objective"]
     assert isinstance(out.controller, rda.control.SlidingMode) and out.controller.model is rov
+
+
+def test_tuning_reads_gains_and_builds_with_with_gains(rov):
+    """The tuned gains are the class's GAINS marked tunable; the result is a new, validated controller."""
+    start = rda.control.PID.paper()
+    assert tuning.tunable_gains(start) == ("Kp", "Ki", "Kd")
+    assert tuning.tunable_gains(rda.control.SlidingMode.default_for(rov)) == ("Lambda", "K_d", "K_s")
+    out = tuning.tune(rov, start, 20.0, PAPER, max_evaluations=3, max_saturation=None)
+    assert out.controller is not start and type(out.controller) is rda.control.PID
+    assert np.array_equal(start.Kp, rda.control.PAPER_GAINS["Kp"])       # the start is untouched
+    with pytest.raises(AttributeError):
+        out.controller.Kp = [1, 1, 1, 1]
+    with pytest.raises(rda.ConfigurationError, match="no gain 'bogus'"):
+        tuning.tune(rov, start, 20.0, PAPER, parameters=("bogus",))
+    with pytest.raises(rda.ConfigurationError, match="no tunable gains"):
+        tuning.tune(rov, rda.control.LQR.default_for(rov), 20.0, PAPER)
 
 
 def test_bad_method():
