@@ -57,6 +57,7 @@ class UncertainVehicle:
         mats = matrices or {k: getattr(nominal, k) for k in ("M", "D_lin", "D_quad", "W", "B", "r_G", "r_B")}
         for key, value in mats.items():
             setattr(self, key, value)
+        self.stiff_rates = getattr(nominal, "stiff_rates", None)
 
     def g(self, eta):
         """Restoring forces g(eta) [N, N m] of this parameter set."""
@@ -152,6 +153,26 @@ class BatchResult:
         return None
 
 
+def _default_step(samples, lam, plant):
+    """The batched step [s]: RK4 must be stable on what the exact linear part ``lam`` leaves.
+
+    The vehicle's linear damping rates -diag(M^-1 D_lin) of the nominal model
+    are in ``lam``; a sample's own rates differ from them by its perturbation,
+    and that residual (plus the thrusters' lag if it is not in ``lam``) must
+    stay inside RK4's stability interval (2.78 / rate); 2 / rate keeps a margin.
+    The step is also at most 0.1 s (0.04 s without an exact thruster lag):
+    the controllers' own fast loops (a sliding-mode boundary layer) need it
+    for the stated 1e-3 agreement with adaptive single runs.
+    """
+    nv = len(plant.vehicle.state_names)
+    Minv, D = samples.batch.Minv, samples.batch.D_lin
+    rates = np.einsum("nij,nji->ni", Minv, D)                       # diag(M^-1 D) per sample
+    residual = float(np.max(np.abs(rates + lam[None, :6]))) if nv >= 6 else float(np.max(rates))
+    unhandled = np.abs(plant.stiff_rates[nv:]) == 0
+    fastest = max(residual, 1e-9)
+    return min(0.1, 2.0 / fastest) if not unhandled.all() or not len(unhandled) else min(0.04, 2.0 / fastest)
+
+
 def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201, actuators="default",
                    cancel=None, progress=None):
     """Integrate every sample's closed loop (compiled fixed-step ETDRK4, samples in parallel).
@@ -189,9 +210,7 @@ def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201
     t_out = np.linspace(0.0, float(t_final), int(n_points))
     lam = plant.stiff_rates
     if dt is None:
-        M = samples.batch.M
-        rate = float(np.max(samples.batch.D_lin[:, np.arange(6), np.arange(6)] / M[:, np.arange(6), np.arange(6)]))
-        dt = min(0.1, 2.0 / rate) if lam.any() else min(0.04, 2.0 / rate)
+        dt = _default_step(samples, lam, plant)
     if not (dt > 0 and math.isfinite(dt)):
         raise ConfigurationError(f"dt must be a positive number of seconds, got {dt}")
     interval = t_out[1] - t_out[0]

@@ -117,6 +117,12 @@ class MatrixVehicle:
     output_names = TAU_NAMES
     output_units = TAU_UNITS
 
+    @property
+    def stiff_rates(self):
+        """Diagonal linear rates [1/s] of the states: -D_ii/M_ii-like terms ``-diag(M^-1 D_lin)`` on the
+        velocities, 0 on the positions (integrated exactly by the batched integrator)."""
+        return np.concatenate([-np.diag(self.Minv @ self.D_lin), np.zeros(6)])
+
     def parameters(self, current=None):
         """The law's parameter vector (layout in :mod:`rda_core.laws.vehicle`), read-only.
 

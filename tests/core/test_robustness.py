@@ -73,15 +73,21 @@ def test_sample_bounds(rov):
 def test_state_dependent_coriolis_bound(rov):
     """The extra force is s (a ||L|| + b) with L = [eta - eta_d, eta']: check its size."""
     a, b = 0.01, 0.5
+    from rda_core.jit import block_batch
+    from rda_core.batch_simulation import UncertainVehicle
+    law = block_batch(UncertainVehicle.law)
     s = rb.sample(rov, 2, {"C": (a, b)}, corners=np.array([[0, 0, 0, 1, 0], [0, 0, 0, -1, 0]]))
-    f = rb._vehicle_rhs(s)
     x = np.zeros((2, 12))
     x[:, 0], x[:, 8] = 0.3, 0.2          # u = 0.3 m/s, z = 0.2 m
     eta_d = np.array(PAPER)
-    forces = np.zeros((2, 4))
-    nu_dot = f(x, forces, eta_d)[:, :6]
-    s0 = rb.sample(rov, 1, {})
-    base = rb._vehicle_rhs(s0)(x[:1], forces[:1], eta_d)[0, :6]
+    forces = np.zeros((2, 4 + 6))
+
+    def nu_dot_of(samples, n):
+        dx, y = np.empty((n, 12)), np.empty((n, 6))
+        law(0.0, x[:n], forces[:n], x[:n], samples.parameters(eta_d), dx, y)
+        return dx[:, :6]
+    nu_dot = nu_dot_of(s, 2)
+    base = nu_dot_of(rb.sample(rov, 1, {}), 1)[0]
     L = np.concatenate([x[0, 6:12] - eta_d, [0.3, 0, 0, 0, 0, 0]])
     delta = (a * np.linalg.norm(L) + b) * np.ones(6)
     assert np.allclose(rov.M @ (base - nu_dot[0]), delta, rtol=1e-9)
