@@ -24,12 +24,18 @@ IDENTITY, GAIN, TABLE = 0, 1, 2
 @njit
 def forces_to_commands(p, f, cmd):
     """Write the commands for thruster forces f (n,) [N] into cmd (n,) (cmd may be f itself)."""
-    n, kind, m = int(p[0]), int(p[1]), int(p[2])
+    forces_to_commands_at(p, 0, f, cmd)
+
+
+@njit
+def forces_to_commands_at(p, o, f, cmd):
+    """:func:`forces_to_commands` with the allocation parameters stored in p from offset o."""
+    n, kind, m = int(p[o]), int(p[o + 1]), int(p[o + 2])
     if kind == IDENTITY:
         for i in range(n):
             cmd[i] = f[i]
         return
-    base = 3 + 12 * n + 2 * n
+    base = o + 3 + 12 * n + 2 * n
     if kind == GAIN:
         for i in range(n):
             cmd[i] = f[i] / p[base]
@@ -52,20 +58,28 @@ def forces_to_commands(p, f, cmd):
 @njit
 def allocate(p, tau, cmd, delta):
     """Commands (n,) for the body force tau (6,) and the unachieved force delta (6,) [N, N m]."""
-    n = int(p[0])
-    A = p[3:3 + 6 * n].reshape((n, 6))
-    T = p[3 + 6 * n:3 + 12 * n].reshape((6, n))
-    fmin = p[3 + 12 * n:3 + 13 * n]
-    fmax = p[3 + 13 * n:3 + 14 * n]
+    allocate_at(p, 0, tau, cmd, delta)
+
+
+@njit
+def allocate_at(p, o, tau, cmd, delta):
+    """:func:`allocate` with the allocation parameters stored in p from offset o."""
+    n = int(p[o])
+    a0 = o + 3                 # A (n x 6)
+    t0 = a0 + 6 * n            # T (6 x n)
+    lo0 = t0 + 6 * n           # f_min (n)
+    hi0 = lo0 + n              # f_max (n)
     for i in range(6):
         delta[i] = 0.0
     # the forces f = A tau are written into cmd, then mapped to commands in place
     for i in range(n):
         f = 0.0
         for j in range(6):
-            f += A[i, j] * tau[j]
-        short = (fmin[i] if f < fmin[i] else fmax[i] if f > fmax[i] else f) - f
-        for r in range(6):
-            delta[r] += T[r, i] * short
+            f += p[a0 + 6 * i + j] * tau[j]
+        lo, hi = p[lo0 + i], p[hi0 + i]
+        short = (lo if f < lo else hi if f > hi else f) - f
+        if short != 0.0:
+            for r in range(6):
+                delta[r] += p[t0 + r * n + i] * short
         cmd[i] = f
-    forces_to_commands(p, cmd, cmd)
+    forces_to_commands_at(p, o, cmd, cmd)

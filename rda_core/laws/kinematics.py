@@ -73,10 +73,16 @@ def attitude_transform(phi, theta):
 @njit
 def eta_dot_of(tr, nu, out):
     """Write eta' = J(eta) nu (6,) into out [m/s, rad/s], from ``trig`` of eta's angles."""
+    eta_dot_into(tr, nu, out, 0)
+
+
+@njit
+def eta_dot_into(tr, nu, out, o):
+    """Write eta' = J(eta) nu into out[o:o + 6] (nu read from nu[0:6])."""
     R = rotation_of(tr)
     Tt = attitude_transform_of(tr)
-    out[0], out[1], out[2] = rotate(R, nu[0], nu[1], nu[2])
-    out[3], out[4], out[5] = rotate(Tt, nu[3], nu[4], nu[5])
+    out[o], out[o + 1], out[o + 2] = rotate(R, nu[0], nu[1], nu[2])
+    out[o + 3], out[o + 4], out[o + 5] = rotate(Tt, nu[3], nu[4], nu[5])
 
 
 @njit

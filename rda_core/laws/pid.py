@@ -17,7 +17,7 @@ Parameter vector (built by :class:`rda_core.control.PID`)::
 import numpy as np
 from numba import njit
 
-from rda_core.laws.allocation import allocate
+from rda_core.laws.allocation import allocate_at
 from rda_core.laws.kinematics import eta_dot_of, rotate_back, rotation_of, ssa, trig
 
 
@@ -25,21 +25,16 @@ from rda_core.laws.kinematics import eta_dot_of, rotate_back, rotation_of, ssa, 
 def pid(t, x, u, xv, p, dx, y):
     """Block law of the paper's PID: x = xi (k,), u = eta_d (6,), xv the vehicle's 12 states, y = commands."""
     k = int(p[0])
-    eta = xv[6:12]
-    tr = trig(eta[3], eta[4], eta[5])
-    ed = np.empty(6)
-    eta_dot_of(tr, xv[0:6], ed)
-    f = np.zeros(6)
+    tr = trig(xv[9], xv[10], xv[11])
+    # work: eta' (0:6) | f, then tau (6:12) | delta (12:18)
+    w = np.zeros(18)
+    eta_dot_of(tr, xv, w)
     for j in range(k):
         i = int(p[1 + j])
-        e = u[i] - eta[i]
+        e = u[i] - xv[6 + i]
         if i >= 3:
             e = ssa(e)
         dx[j] = e
-        f[i] = p[1 + k + j] * e + p[1 + 2 * k + j] * x[j] - p[1 + 3 * k + j] * ed[i]
-    R = rotation_of(tr)
-    tau = np.empty(6)
-    tau[0], tau[1], tau[2] = rotate_back(R, f[0], f[1], f[2])
-    tau[3:] = f[3:]
-    delta = np.empty(6)
-    allocate(p[1 + 4 * k:], tau, y, delta)
+        w[6 + i] = p[1 + k + j] * e + p[1 + 2 * k + j] * x[j] - p[1 + 3 * k + j] * w[i]
+    w[6], w[7], w[8] = rotate_back(rotation_of(tr), w[6], w[7], w[8])
+    allocate_at(p, 1 + 4 * k, w[6:12], y, w[12:18])

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rda_core.laws.kinematics import eta_dot_of, rotate_back, rotation_of, ssa, trig
+from rda_core.laws.kinematics import eta_dot_into, eta_dot_of, rotate_back, rotation_of, ssa, trig
 
 M_RB, M_A, MINV, D_LIN, D_QUAD = 0, 36, 72, 108, 144
 W_, B_, R_G, R_B, V_C, N_T, T_ = 150, 151, 152, 155, 158, 161, 162
@@ -43,6 +43,26 @@ def coriolis_times(M, nu, x):
         b0 += M[3, j] * nu[j]
         b1 += M[4, j] * nu[j]
         b2 += M[5, j] * nu[j]
+    return _coriolis_from_momentum(a0, a1, a2, b0, b1, b2, x)
+
+
+@njit
+def coriolis_times_at(m, o, nu, x):
+    """:func:`coriolis_times` with M stored row-major in the flat vector m from offset o."""
+    a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+    for j in range(6):
+        a0 += m[o + j] * nu[j]
+        a1 += m[o + 6 + j] * nu[j]
+        a2 += m[o + 12 + j] * nu[j]
+        b0 += m[o + 18 + j] * nu[j]
+        b1 += m[o + 24 + j] * nu[j]
+        b2 += m[o + 30 + j] * nu[j]
+    return _coriolis_from_momentum(a0, a1, a2, b0, b1, b2, x)
+
+
+@njit
+def _coriolis_from_momentum(a0, a1, a2, b0, b1, b2, x):
+    """C(nu) x from the momentum [a; b] = M nu."""
     u, v, w, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
     return (q * a2 - r * a1, r * a0 - p * a2, p * a1 - q * a0,
             v * a2 - w * a1 + q * b2 - r * b1,
@@ -59,10 +79,21 @@ def restoring(W, B, r_G, r_B, phi, theta):
 @njit
 def restoring_of(W, B, r_G, r_B, tr):
     """g(eta) as a 6-tuple, from ``trig`` of eta's angles."""
+    return _restoring(W, B, r_G[0], r_G[1], r_G[2], r_B[0], r_B[1], r_B[2], tr)
+
+
+@njit
+def restoring_at(p, o, tr):
+    """g(eta) from ``[W, B, r_G (3), r_B (3)]`` stored in p from offset o."""
+    return _restoring(p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4], p[o + 5], p[o + 6], p[o + 7], tr)
+
+
+@njit
+def _restoring(W, B, xg, yg, zg, xb, yb, zb, tr):
     sf, cf, st, ct = tr[0], tr[1], tr[2], tr[3]
-    gx = r_G[0] * W - r_B[0] * B
-    gy = r_G[1] * W - r_B[1] * B
-    gz = r_G[2] * W - r_B[2] * B
+    gx = xg * W - xb * B
+    gy = yg * W - yb * B
+    gz = zg * W - zb * B
     return ((W - B) * st, -(W - B) * ct * sf, -(W - B) * ct * cf,
             -gy * ct * cf + gz * ct * sf, gz * st + gx * ct * cf, -gx * ct * sf - gy * st)
 
@@ -77,6 +108,15 @@ def damping(D_lin, D_quad, nu_r, i):
 
 
 @njit
+def damping_at(p, o_lin, o_quad, nu_r, i):
+    """:func:`damping` with D_lin (row-major) and D_quad stored in p from offsets o_lin, o_quad."""
+    s = p[o_quad + i] * abs(nu_r[i]) * nu_r[i]
+    for j in range(6):
+        s += p[o_lin + 6 * i + j] * nu_r[j]
+    return s
+
+
+@njit
 def nu_dot(p, eta, nu, tau, out):
     """Write nu' [m/s^2, rad/s^2] of eq. (1), with the current of ``p``, into out (6,)."""
     nu_dot_of(p, trig(eta[3], eta[4], eta[5]), nu, tau, out)
@@ -84,11 +124,7 @@ def nu_dot(p, eta, nu, tau, out):
 
 @njit
 def nu_dot_of(p, tr, nu, tau, out):
-    """:func:`nu_dot` from ``trig`` of eta's angles."""
-    Mrb = p[M_RB:M_RB + 36].reshape((6, 6))
-    Ma = p[M_A:M_A + 36].reshape((6, 6))
-    Dl = p[D_LIN:D_LIN + 36].reshape((6, 6))
-    Dq = p[D_QUAD:D_QUAD + 6]
+    """:func:`nu_dot` from ``trig`` of eta's angles (reads nu[0:6], tau[0:6]; writes out[0:6])."""
     R = rotation_of(tr)
     uc, vc, wc = rotate_back(R, p[V_C], p[V_C + 1], p[V_C + 2])
     nu_r = np.empty(6)
@@ -99,10 +135,11 @@ def nu_dot_of(p, tr, nu, tau, out):
     ncd0, ncd1, ncd2 = rr * vc - qr * wc, pr * wc - rr * uc, qr * uc - pr * vc
     f = np.empty(6)
     for i in range(6):
-        f[i] = tau[i] - damping(Dl, Dq, nu_r, i) + Ma[i, 0] * ncd0 + Ma[i, 1] * ncd1 + Ma[i, 2] * ncd2
-    _subtract(f, coriolis_times(Mrb, nu, nu))
-    _subtract(f, coriolis_times(Ma, nu_r, nu_r))
-    _subtract(f, restoring_of(p[W_], p[B_], p[R_G:R_G + 3], p[R_B:R_B + 3], tr))
+        a = M_A + 6 * i
+        f[i] = tau[i] - damping_at(p, D_LIN, D_QUAD, nu_r, i) + p[a] * ncd0 + p[a + 1] * ncd1 + p[a + 2] * ncd2
+    _subtract(f, coriolis_times_at(p, M_RB, nu, nu))
+    _subtract(f, coriolis_times_at(p, M_A, nu_r, nu_r))
+    _subtract(f, restoring_at(p, W_, tr))
     for i in range(6):
         s = 0.0
         for j in range(6):
@@ -138,8 +175,8 @@ def matrix_vehicle(t, x, u, xv, p, dx, y):
     """Block law of the matrix vehicle: x = [nu, eta] (12,), u = [f (n) [N], tau_ext (6)], y = tau (6,)."""
     tr = trig(x[9], x[10], x[11])
     generalised_force(p, u, y)
-    nu_dot_of(p, tr, x[0:6], y, dx[0:6])
-    eta_dot_of(tr, x[0:6], dx[6:12])
+    nu_dot_of(p, tr, x, y, dx)
+    eta_dot_into(tr, x, dx, 6)
 
 
 @njit
