@@ -56,6 +56,30 @@ from rda_core.errors import ConfigurationError
 _EMPTY = np.zeros(0)
 
 
+def evaluate(block, t, x, u, xv=None):
+    """One evaluation of a block's law: ``(dx, y)`` for states x, input u and vehicle states xv.
+
+    Parameters
+    ----------
+    block : block of the protocol (with ``law`` and ``parameters()``)
+    t : float  [s]
+    x, u : array_like
+    xv : array_like, optional
+        The vehicle's states (default 12 zeros).
+
+    Returns
+    -------
+    dx : ndarray (n_states,)
+    y : ndarray (n_outputs,)
+    """
+    x = np.ascontiguousarray(x, dtype=float).reshape(-1)
+    dx, y = np.empty(len(block.state_names)), np.empty(len(block.output_names))
+    xv = np.zeros(12) if xv is None else np.ascontiguousarray(xv, dtype=float)
+    jit.law_function(block.law)(float(t), x, np.ascontiguousarray(u, dtype=float).reshape(-1), xv,
+                                block.parameters(), dx, y)
+    return dx, y
+
+
 class Plant:
     """A vehicle composed with optional actuator and controller blocks.
 
@@ -285,4 +309,4 @@ class Plant:
         return out
 
 
-__all__ = ["Plant"]
+__all__ = ["Plant", "evaluate"]

@@ -14,6 +14,7 @@ import pytest
 from scipy.optimize import brentq
 
 import rda_core as rda
+from rda_core.model import evaluate
 from rda_core.thrusters.polynomial import PolynomialThrusters
 
 X_U, X_UU = 13.7, 141.0          # Table A1 magnitudes [N s/m, N s^2/m^2]
@@ -72,13 +73,16 @@ def test_thruster_dynamics_unity_gain_and_response(blue):
     assert act.order == 3
     cmd = np.linspace(-1, 1, 8)
     xs = act.steady_state(cmd)
-    xdot, forces = act.kernel()(xs.tolist(), cmd.tolist())
+    xdot, forces = evaluate(act, 0.0, xs, cmd)
     np.testing.assert_allclose(xdot, 0.0, atol=1e-8)
     np.testing.assert_allclose(forces, act.static_force(cmd), rtol=1e-12)
     # step response of one thruster against scipy's
     from scipy import signal
     single = PolynomialThrusters(["a"], act.coefficients, act.num, act.den)
-    step = single.kernel()
+
+    def step(x, c):
+        dx, y = evaluate(single, 0.0, x, c)
+        return dx.tolist(), y.tolist()
     t = np.linspace(0, 0.3, 301)
     x = np.zeros(3)
     out = []
@@ -103,7 +107,8 @@ def test_polynomial_thrusters_validation():
         PolynomialThrusters(["a"], [0, 1], [1.0, 0.0, 1.0], [1.0, 1.0])
     static = PolynomialThrusters(["a", "b"], [0.0, 2.0])
     assert static.state_names == ()
-    assert static.kernel()([], [0.25, 3.0]) == ([], [0.5, 2.0])
+    dx, y = evaluate(static, 0.0, [], [0.25, 3.0])
+    assert dx.size == 0 and y.tolist() == [0.5, 2.0]
     np.testing.assert_allclose(static.command_for_force([1.0, -2.0]), [0.5, -1.0])
     with pytest.raises(ValueError, match="outside"):
         static.command_for_force([2.5, 0.0])
