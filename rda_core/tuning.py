@@ -88,17 +88,6 @@ def tunable_gains(controller):
     return tuple(g.name for g in getattr(type(controller), "GAINS", ()) if g.tunable)
 
 
-def _legacy_tunable():
-    from rda_core.control import PID, NonlinearPID, PIDSlidingMode, SlidingMode
-    return {c.__name__: tuple(g.name for g in c.GAINS if g.tunable)
-            for c in (PID, NonlinearPID, SlidingMode, PIDSlidingMode)}
-
-
-#: transitional, for the app only (it lists the classes its tuner page offers): derived from
-#: each class's ``GAINS``; rda_core itself reads ``GAINS`` (:func:`tunable_gains`)
-TUNABLE = _legacy_tunable()
-
-
 def _gains(controller, parameters):
     """The :class:`~rda_core.control._base.Gain` declarations to tune (from the class's ``GAINS``)."""
     declared = {g.name: g for g in getattr(type(controller), "GAINS", ())}

@@ -23,13 +23,6 @@ class InputError(rda.RDAError, ValueError):
 #: Exceptions whose message is meant for the user.
 USER_ERRORS = (rda.RDAError,)
 
-#: Modules that still raise a plain ValueError for a bad field (to be moved to
-#: InputError); a ValueError raised *by their own code* is still shown as a
-#: user message, any other ValueError is an internal error.
-_LEGACY_INPUT_MODULES = ("rda_app.pages.tuner", "rda_app.components.tuner_gains",
-                         "rda_app.components.tuner_model")
-
-
 class InternalError(Exception):
     """An unexpected failure already logged under ``reference`` (e.g. in a worker process)."""
 
@@ -43,18 +36,9 @@ def new_reference():
     return uuid.uuid4().hex[:8]
 
 
-def _raised_by_legacy_module(exc):
-    if type(exc) is not ValueError or exc.__traceback__ is None:
-        return False
-    tb = exc.__traceback__
-    while tb.tb_next is not None:
-        tb = tb.tb_next
-    return tb.tb_frame.f_globals.get("__name__") in _LEGACY_INPUT_MODULES
-
-
 def is_user_error(exc):
     """True when ``exc``'s message is meant for the user."""
-    return isinstance(exc, USER_ERRORS) or _raised_by_legacy_module(exc)
+    return isinstance(exc, USER_ERRORS)
 
 
 def describe(field, exc):

@@ -1,11 +1,10 @@
 """Gain sliders with numeric entry (``pn.widgets.EditableFloatSlider``) for any controller.
 
 The sliders are built from a start controller (``default_for(vehicle)`` or
-the paper's PID): one per gain attribute and DOF of
-:data:`rda_app.components.tuner_model.GAINS`.  :meth:`GainEditor.controller`
-builds a controller of the same class from the sliders; rda_core's
-constructor validates the values, so a negative gain typed in the entry is
-reported with the gain's name.
+the paper's PID): one per gain the class declares (``GAINS``: name, unit
+per DOF, bounds) and DOF.  :meth:`GainEditor.controller` builds a controller
+with ``with_gains`` from the sliders; a value outside the gain's bounds (a
+negative gain typed in the entry) is an InputError naming the field.
 """
 
 import math
@@ -13,13 +12,18 @@ import math
 import panel as pn
 import param
 
-from rda_app.components.tuner_model import GAINS, build_controller, gain_dofs, gains_of
+from rda_app.components.controllers import build, field_label, gain_dofs, gains_of, shown_gains
+from rda_app.components.errors import InputError
 
 
-def _range(value):
-    """Slider range for a start value (the entry accepts values beyond it)."""
+def _range(value, gain=None):
+    """Slider range for a start value, within the gain's bounds (the entry accepts values beyond it)."""
+    lower = max(gain.lower, 0.0) if gain is not None else 0.0
     end = max(1.0, 3.0 * abs(value))
-    return 0.0, end, end / 300.0
+    if gain is not None and math.isfinite(gain.upper):
+        end = min(end, gain.upper)
+    end = max(end, lower + 1e-3)
+    return lower, end, (end - lower) / 300.0
 
 
 class GainEditor(pn.viewable.Viewer):
@@ -41,6 +45,7 @@ class GainEditor(pn.viewable.Viewer):
         super().__init__(**params)
         self.base = None
         self.sliders = {}
+        self._gains = {}
         self.layout = pn.Column(sizing_mode="stretch_width", css_classes=["rda-tuner-gains"])
         self._quiet = False
 
@@ -49,19 +54,21 @@ class GainEditor(pn.viewable.Viewer):
         self.base = controller
         self.sliders = {}
         items = []
-        units = GAINS.get(type(controller).__name__, {})
-        for attr, values in gains_of(controller).items():
+        self._gains = {g.name: g for g in shown_gains(controller)}
+        values = gains_of(controller)
+        for attr, gain in self._gains.items():
             row = []
-            for dof, v in zip(gain_dofs(controller, attr), values):
-                unit = units[attr][1 if dof in ("phi", "theta", "psi") else 0]
-                start, end, step = _range(v)
-                w = pn.widgets.EditableFloatSlider(label=f"{attr} {dof} [{unit}]", value=v, start=start, end=end,
-                                                   step=step, format="0[.]000", width=370,
+            for dof, v in zip(gain_dofs(controller, attr), values[attr]):
+                start, end, step = _range(v, gain)
+                w = pn.widgets.EditableFloatSlider(label=field_label(gain, dof), value=v, start=min(start, v),
+                                                   end=max(end, v), step=step, format="0[.]000", width=370,
                                                    css_classes=["rda-gain", f"rda-gain-{attr}-{dof}"])
                 w.param.watch(self._on_value, "value")
                 row.append(w)
             self.sliders[attr] = row
-            items.append(pn.pane.HTML(f"<b>{attr}</b>", margin=(6, 5, 0, 5)))
+            note = "" if gain.tunable else " (a design limit, not auto-tuned)"
+            items.append(pn.pane.HTML(f"<b>{attr}</b> <small>{gain.description}{note}</small>",
+                                      margin=(6, 5, 0, 5)))
             items.extend(row)
         if not items:
             items = [pn.pane.HTML(f"<small>{type(controller).__name__} has no slider gains: it is designed from "
@@ -71,6 +78,7 @@ class GainEditor(pn.viewable.Viewer):
     def clear(self):
         self.base = None
         self.sliders = {}
+        self._gains = {}
         self.layout.objects = []
 
     def gains(self):
@@ -81,7 +89,7 @@ class GainEditor(pn.viewable.Viewer):
             for w in ws:
                 v = w.value
                 if v is None or not math.isfinite(v):
-                    raise ValueError(f"{w.label}: a finite number is required, got {v}")
+                    raise InputError(f"{w.label}: a finite number is required, got {v}")
                 vals.append(float(v))
             out[attr] = vals
         return out
@@ -92,7 +100,7 @@ class GainEditor(pn.viewable.Viewer):
         try:
             for attr, values in gains.items():
                 for w, v in zip(self.sliders.get(attr, ()), values):
-                    start, end, step = _range(v)
+                    start, end, step = _range(v, self._gains.get(attr))
                     w.param.update(start=min(start, w.start, v), end=max(end, w.end), step=step)
                     w.value = float(v)
         finally:
@@ -103,8 +111,8 @@ class GainEditor(pn.viewable.Viewer):
     def controller(self):
         """A controller of the start controller's class with the sliders' gains."""
         if self.base is None:
-            raise ValueError("no controller chosen")
-        return build_controller(self.base, self.gains())
+            raise InputError("Controller: none chosen for this vehicle")
+        return build(self.base, self.gains())
 
     def slider(self, attr, dof):
         """The slider of one gain (``slider("Kp", "z")``)."""

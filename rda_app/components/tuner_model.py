@@ -1,10 +1,9 @@
 """What the Controller tuner computes, as plain functions (rda_core calls only, no UI).
 
-* :data:`GAINS`: the slider gains of each controller class (attribute names
-  and their units); :func:`gains_of` reads them from a controller,
-  :func:`build_controller` makes a controller of the same class with new
-  gains (the controller's own constructor validates them, so a bad gain is
-  reported by rda_core with the gain named);
+* :func:`gains_of`, :func:`build_controller` (from
+  :mod:`rda_app.components.controllers`): the slider gains read from the
+  class's ``GAINS``, and ``controller.with_gains`` with the values checked
+  against each gain's bounds (a bad gain is reported with the field named);
 * :func:`response`: one closed-loop run and its metrics
   (``rda.simulate`` and ``rda.control.metrics.response_metrics``);
 * :func:`tune_job`, :func:`monte_carlo_job`, :func:`worst_case_job`:
@@ -20,90 +19,35 @@ from typing import NamedTuple
 import numpy as np
 
 import rda_core as rda
+from rda_app.components import controllers
+from rda_app.components.errors import InputError
 from rda_core.control.metrics import response_metrics
 
 #: plotted and scored DOFs
 DOFS = ("x", "y", "z", "psi")
 ETA = ("x", "y", "z", "phi", "theta", "psi")
-#: the paper's scenario
+#: the paper's scenario (its gains are rda.control.PAPER_GAINS)
 PAPER_SETPOINT = (0.5, 0.0, 1.0, 0.0, 0.0, 0.0)
 PAPER_T_FINAL = 100.0
-PAPER_GAINS = {"Kp": (11.0, 11.0, 9.0, 1.0), "Ki": (2.0, 4.0, 1.0, 2.0), "Kd": (1.0, 1.0, 2.0, 1.0)}
-
-#: slider gains per controller class: attribute -> (unit of a translation, unit of a rotation)
-GAINS = {
-    "PID": {"Kp": ("N/m", "N m/rad"), "Ki": ("N/(m s)", "N m/(rad s)"), "Kd": ("N s/m", "N m s/rad")},
-    "NonlinearPID": {"Kp": ("N/m", "N m/rad"), "Ki": ("N/(m s)", "N m/(rad s)"), "Kd": ("N s/m", "N m s/rad")},
-    "SlidingMode": {"Lambda": ("1/s", "1/s"), "K_d": ("N s/m", "N m s/rad"), "K_s": ("N", "N m"),
-                    "phi": ("m/s", "rad/s")},
-    "PIDSlidingMode": {"Lambda": ("1/s", "1/s"), "K_d": ("N s/m", "N m s/rad"), "K_s": ("N", "N m"),
-                       "phi": ("m/s", "rad/s")},
-    "CascadeHeading": {"Kp_psi": ("N m/rad", "N m/rad"), "Kd_psi": ("N m s/rad", "N m s/rad"),
-                       "K_o": ("1/s", "1/s"), "K_v": ("N s/m", "N s/m")},
-    "LQR": {},
-}
 #: metrics columns of the table: (key in response_metrics, label)
 METRIC_COLUMNS = (("rise_time", "rise [s]"), ("settling_time", "2 % settling [s]"), ("overshoot", "overshoot [%]"),
                   ("steady_state_error", "sse [m, rad]"), ("IAE", "IAE"), ("ISE", "ISE"), ("ITAE", "ITAE"))
 ACTUATOR_COLUMNS = (("effort", "effort [cmd s]"), ("saturation_time", "time in saturation [s]"))
 
-
-def gain_dofs(controller, attr):
-    """The DOF labels of one gain attribute (CascadeHeading's heading gains are scalars)."""
-    if attr in ("Kp_psi", "Kd_psi"):
-        return ("psi",)
-    if attr in ("K_o", "K_v", "v_max") and hasattr(controller, "position_dofs"):
-        return tuple(controller.position_dofs)
-    return tuple(controller.dofs)
-
-
-def gains_of(controller):
-    """``{attr: [values per DOF]}`` of a controller's slider gains."""
-    out = {}
-    for attr in GAINS.get(type(controller).__name__, {}):
-        out[attr] = [float(v) for v in np.atleast_1d(np.asarray(getattr(controller, attr), dtype=float))]
-    return out
-
-
-def build_controller(base, gains):
-    """A controller of ``base``'s class and options with ``gains`` (``{attr: list}``).
-
-    Raises
-    ------
-    rda_core.ConfigurationError
-        From the controller's constructor, with the gain named.
-    """
-    name = type(base).__name__
-    g = {k: list(v) for k, v in gains.items()}
-    if name == "PID":
-        return rda.control.PID(g["Kp"], g["Ki"], g["Kd"], dofs=base.dofs, allocation=base.allocation)
-    if name == "NonlinearPID":
-        return rda.control.NonlinearPID(g["Kp"], g["Ki"], g["Kd"], dofs=base.dofs, anti_windup=base.anti_windup,
-                                        aw_time=base.aw_time, allocation=base.allocation, model=base.model)
-    if name == "SlidingMode":
-        v_max = None if not np.all(np.isfinite(base.v_max)) else base.v_max
-        return rda.control.SlidingMode(g["Lambda"], g["K_d"], g["K_s"], g["phi"], v_max=v_max, dofs=base.dofs,
-                                       allocation=base.allocation, model=base.model,
-                                       anti_windup=base.anti_windup, aw_time=base.aw_time)
-    if name == "PIDSlidingMode":
-        return rda.control.PIDSlidingMode(g["Lambda"], g["K_d"], g["K_s"], g["phi"], dofs=base.dofs,
-                                          allocation=base.allocation, model=base.model,
-                                          anti_windup=base.anti_windup, aw_time=base.aw_time)
-    if name == "CascadeHeading":
-        return rda.control.CascadeHeading(g["Kp_psi"][0], g["Kd_psi"][0], K_o=g["K_o"], v_max=base.v_max,
-                                          K_v=g["K_v"], position_dofs=base.position_dofs,
-                                          allocation=base.allocation, model=base.model)
-    return base  # LQR: designed from the linearised model, no slider gains
-
-
-def start_controller(vehicle, name):
-    """``CONTROLLERS[name].default_for(vehicle)`` (raises a clear error when it does not apply)."""
-    return rda.control.CONTROLLERS[name].default_for(vehicle)
+gain_dofs = controllers.gain_dofs
+gains_of = controllers.gains_of
+build_controller = controllers.build
+start_controller = controllers.start
 
 
 def paper_pid():
-    """The paper's PID (Kp = [11, 11, 9, 1], Ki = [2, 4, 1, 2], Kd = [1, 1, 2, 1])."""
-    return rda.control.PID(**{k: list(v) for k, v in PAPER_GAINS.items()})
+    """The paper's PID (``rda.control.PAPER_GAINS``: Kp = [11, 11, 9, 1], Ki = [2, 4, 1, 2], Kd = [1, 1, 2, 1])."""
+    return rda.control.PID.paper()
+
+
+def is_paper_pid(name, gains):
+    """True when ``gains`` are the paper's PID gains."""
+    return name == "PID" and all(tuple(gains.get(k, ())) == tuple(v) for k, v in rda.control.PAPER_GAINS.items())
 
 
 def scored_dofs(result_or_names):
@@ -151,11 +95,11 @@ def reference(setpoint, kind, omega=0.2):
         return list(setpoint)
     if kind == "smooth":
         if omega is None or not omega > 0:
-            raise ValueError(f"reference omega: must be > 0 rad/s, got {omega}")
+            raise InputError(f"reference omega: must be > 0 rad/s, got {omega}")
         return refs.combine(**{n: refs.smooth(v, float(omega)) for n, v in zip(ETA, setpoint) if v})
     if kind == "ramp":
         return refs.combine(**{n: refs.ramp(v / 20.0, duration=20.0) for n, v in zip(ETA, setpoint) if v})
-    raise ValueError(f"reference shape: unknown {kind!r}")
+    raise InputError(f"reference shape: unknown {kind!r}")
 
 
 def response(vehicle, controller, t_final, setpoint):

@@ -1,4 +1,8 @@
-"""The Simulate page: vehicle, commands or PID, solver, Run, linked plots, CSV.
+"""The Simulate page: vehicle, open-loop commands or a closed-loop controller, solver, Run, linked plots, CSV.
+
+Closed loop offers every controller of ``rda.control`` that applies to the
+chosen vehicle (``applies_to``), with its ``default_for`` gains and set-point
+fields only on the DOFs it controls.
 
 All numbers come from ``rda_core``: the page collects the user's choices,
 calls :func:`rda_core.simulate` in a worker process and displays the result.
@@ -17,7 +21,8 @@ from rda_app.document import locked, run_locked, with_document_lock
 from rda_app.components.commands import OpenLoopEditor
 from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
-from rda_app.components.pid_editor import PIDEditor
+from rda_app.components.controller_editor import ControllerEditor
+from rda_app.components.controllers import for_worker
 from rda_app.components.plots import ResultPlots
 from rda_app.components.solver import SolverSettings
 from rda_app.components.vehicle_picker import VehiclePicker
@@ -26,7 +31,7 @@ from rda_app.runner import SimulationSpec, run_simulation
 from rda_app.signals import CommandSpec
 
 
-OPEN_LOOP, PID = "Open loop", "PID controller"
+OPEN_LOOP, CLOSED_LOOP = "Open loop", "Closed loop"
 
 PAPER_NOTE = (
     "**Paper example** (RRC ROV II, PID Kp = [11, 11, 9, 1], Ki = [2, 4, 1, 2], Kd = [1, 1, 2, 1], "
@@ -60,9 +65,9 @@ class SimulatePage(pn.viewable.Viewer):
         self.open_loop = OpenLoopEditor(vehicle=self.picker.vehicle)
         self.scenario_note = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-scenario"])
         self._x0 = None
-        self.pid = PIDEditor()
+        self.pid = ControllerEditor(self.picker.vehicle)
         self.solver = SolverSettings()
-        self.mode = pn.widgets.RadioButtonGroup(label="Mode", options=[OPEN_LOOP, PID], value=OPEN_LOOP,
+        self.mode = pn.widgets.RadioButtonGroup(label="Mode", options=[OPEN_LOOP, CLOSED_LOOP], value=OPEN_LOOP,
                                                 color="primary", variant="outline")
         self.preset = pn.widgets.Button(label="Paper example", color="success",
                                         css_classes=["rda-paper-preset"])
@@ -73,7 +78,8 @@ class SimulatePage(pn.viewable.Viewer):
                                                bar_color="primary")
         self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width")
         self.alert = Message(kind="danger", css_classes=["rda-run-error"])
-        self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width")
+        self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width",
+                                  css_classes=["rda-paper-note"])
         self.download = pn.widgets.FileDownload(callback=self._csv, filename="rda_simulation.csv",
                                                 label="Download CSV", disabled=True, color="light",
                                                 css_classes=["rda-download"])
@@ -89,6 +95,7 @@ class SimulatePage(pn.viewable.Viewer):
         self.run_button.on_click(self.run)
         self.cancel_button.on_click(lambda _: self.cancel())
         self.mode.param.watch(self._on_mode, "value")
+        self.pid.param.watch(self._on_controller, "changed")
         self.picker.param.watch(self._on_vehicle, "vehicle")
         self.apply_default_scenario()
         self._sync_mode()
@@ -118,7 +125,7 @@ class SimulatePage(pn.viewable.Viewer):
     def apply_paper_preset(self):
         """The paper's example: RRC ROV II, paper PID gains, eta_d = [0.5 0 1 0 0 0], 100 s."""
         self.picker.choose("rrc_rov2")
-        self.mode.value = PID
+        self.mode.value = CLOSED_LOOP
         self.pid.set_paper_gains()
         self.pid.set_setpoint([0.5, 0.0, 1.0, 0.0, 0.0, 0.0])
         self.solver.set(100.0, rda.DEFAULT_METHOD, 1e-3)
@@ -138,8 +145,8 @@ class SimulatePage(pn.viewable.Viewer):
         if self.picker.checking:
             raise InputError("Vehicle: an uploaded file is still being checked")
         solver = self.solver.kwargs()
-        if self.mode.value == PID:
-            return SimulationSpec(self.picker.source, controller=self.pid.controller(),
+        if self.mode.value == CLOSED_LOOP:
+            return SimulationSpec(self.picker.source, controller=for_worker(self.pid.controller()),
                                   setpoint=tuple(self.pid.setpoint()), **solver)
         return SimulationSpec(self.picker.source, commands=self.open_loop.specs(), x0=self._x0, **solver)
 
@@ -196,9 +203,18 @@ class SimulatePage(pn.viewable.Viewer):
 
     @locked
     def _on_vehicle(self, event):
+        # what belonged to the previous vehicle goes: its paper note, its error messages
+        self.note.visible = False
+        self.alert.clear()
         self.open_loop.vehicle = event.new
+        self.pid.set_vehicle(event.new)
         self.apply_default_scenario()
         self.prepare_plots()
+
+    @locked
+    def _on_controller(self, event=None):
+        if self.mode.value == CLOSED_LOOP and self.plots.figures:
+            self.prepare_plots()
 
     @locked
     def _on_preset(self, event=None):
@@ -222,7 +238,7 @@ class SimulatePage(pn.viewable.Viewer):
     def prepare_plots(self):
         """Draw the (empty) figures the current vehicle and mode will fill."""
         try:
-            controller = self.pid.controller() if self.mode.value == PID else None
+            controller = self.pid.controller() if self.mode.value == CLOSED_LOOP else None
             plant = rda.build_plant(self.picker.vehicle, controller)
         except Exception:  # noqa: BLE001 - Run reports the problem with its field
             return
@@ -252,7 +268,7 @@ class SimulatePage(pn.viewable.Viewer):
             self.status.object = '<span class="rda-status">No run yet.</span>'
 
     def _sync_mode(self):
-        pid = self.mode.value == PID
+        pid = self.mode.value == CLOSED_LOOP
         self.pid_card.visible = pid
         self.open_loop_card.visible = not pid
         if self.plots.figures:

@@ -21,8 +21,10 @@ import tomli_w
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import controllers
 from rda_app.components import tuner_model as tm
-from rda_app.components.errors import USER_ERRORS, describe
+from rda_app.components.errors import USER_ERRORS, InputError, describe
+from rda_app.components.text import Message, esc
 from rda_app.components.tuner_gains import GainEditor
 from rda_app.components.tuner_plots import EnvelopePlots, ResponsePlots
 from rda_app.components.vehicle_picker import VehiclePicker
@@ -94,8 +96,9 @@ class TunerPage(pn.viewable.Viewer):
         self.monte_carlo_result = None
         self.worst_case_result = None
         self.picker = VehiclePicker()
-        self.kind = pn.widgets.Select(label="Controller", options=list(rda.control.CONTROLLERS), value="PID",
-                                      sizing_mode="stretch_width")
+        self.kind = pn.widgets.Select(label="Controller", options=self._offered(), value="PID",
+                                      sizing_mode="stretch_width", css_classes=["rda-tuner-kind"])
+        self.choice_note = Message(kind="info", css_classes=["rda-tuner-choice"])
         self.preset = pn.widgets.Button(label="Paper preset", color="success", css_classes=["rda-tuner-preset"])
         self.setpoint_widgets = [pn.widgets.FloatInput(label=f"{n} [{u}]", value=v, width=78)
                                  for (n, u), v in zip(SETPOINT_FIELDS, tm.PAPER_SETPOINT)]
@@ -105,8 +108,7 @@ class TunerPage(pn.viewable.Viewer):
         self.gains = GainEditor()
         self.pin_button = pn.widgets.Button(label="Pin run", color="light", css_classes=["rda-tuner-pin"])
         self.unpin_button = pn.widgets.Button(label="Clear pin", color="light", disabled=True)
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["rda-tuner-error"])
+        self.alert = Message(kind="danger", css_classes=["rda-tuner-error"])
         self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width")
         self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width",
                                    height=30)
@@ -137,8 +139,7 @@ class TunerPage(pn.viewable.Viewer):
                                                   bar_color="primary")
         self.mc_status = pn.pane.HTML('<span class="rda-status">Press Run Monte Carlo.</span>',
                                       sizing_mode="stretch_width")
-        self.mc_alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                      css_classes=["rda-tuner-mc-error"])
+        self.mc_alert = Message(kind="danger", css_classes=["rda-tuner-mc-error"])
         self.envelope = EnvelopePlots()
         # exports
         self.dl_toml = pn.widgets.FileDownload(callback=lambda: self._export("toml"), filename="rda_gains.toml",
@@ -156,8 +157,9 @@ class TunerPage(pn.viewable.Viewer):
         self.mc_button.on_click(self.run_monte_carlo)
         self.wc_button.on_click(self.run_worst_case)
         self.mc_cancel.on_click(lambda _: self.cancel_robust())
-        self.kind.param.watch(lambda e: self.set_controller(e.new), "value")
-        self.picker.param.watch(lambda e: self.set_controller(self.kind.value), "vehicle")
+        self._switching = False
+        self.kind.param.watch(lambda e: None if self._switching else self.set_controller(e.new), "value")
+        self.picker.param.watch(self._on_vehicle, "vehicle")
         self.gains.param.watch(self._on_gain_change, "changed")
         for w in self.setpoint_widgets + [self.duration, self.reference, self.ref_omega]:
             w.param.watch(lambda e: self.request_update(), "value")
@@ -170,6 +172,41 @@ class TunerPage(pn.viewable.Viewer):
             pn.state.onload(jobs.warm_up)
 
     # ------------------------------------------------------------------ choices
+    def _offered(self):
+        """Names of the controllers that apply to the current vehicle (``Cls.applies_to``)."""
+        return list(controllers.offered(self.picker.vehicle)[0])
+
+    def _on_vehicle(self, event):
+        """A new vehicle: only its controllers are offered; old messages and the paper note go."""
+        self.note.visible = False
+        self.alert.clear()
+        self.mc_alert.clear()
+        self.choice_note.clear()
+        offered, why = controllers.offered(self.picker.vehicle)
+        names = list(offered)
+        previous = self.kind.value
+        name = previous
+        if previous not in names and names:
+            name = "PID" if "PID" in names else names[0]
+            vname = getattr(self.picker.vehicle, "name", "this vehicle")
+            self.choice_note.show(f"{previous} does not apply to {vname} ({why.get(previous, '')}); "
+                                  f"{name} is chosen. Controllers for this vehicle: {', '.join(names)}.")
+        self._switching = True
+        try:
+            if previous not in names and names:
+                self.kind.param.update(options=names, value=name)
+            else:
+                self.kind.options = names
+        finally:
+            self._switching = False
+        if not names:
+            self.gains.clear()
+            self._fail(f"Controller: no controller of rda.control applies to "
+                       f"{getattr(self.picker.vehicle, 'name', 'this vehicle')}")
+            self._sync_buttons()
+            return
+        self.set_controller(self.kind.value)
+
     def set_controller(self, name, run=True):
         """Sliders for ``CONTROLLERS[name].default_for(vehicle)``; a clear message when it does not apply."""
         vehicle = self.picker.vehicle
@@ -181,10 +218,24 @@ class TunerPage(pn.viewable.Viewer):
             self._sync_buttons()
             return False
         self.gains.set_controller(ctl)
+        self._sync_setpoint_fields()
         self._sync_buttons()
         if run:
             self.request_update()
         return True
+
+    def _sync_setpoint_fields(self):
+        """Set-point fields only on the DOFs the controller tracks (the others are 0 and hidden)."""
+        dofs = controllers.setpoint_dofs(self.gains.base) if self.gains.base is not None else ()
+        hold, self._hold = self._hold, True
+        try:
+            for w, d in zip(self.setpoint_widgets, tm.ETA):
+                on = d in dofs
+                if not on and w.value != 0.0:
+                    w.value = 0.0
+                w.visible = on
+        finally:
+            self._hold = hold
 
     def apply_paper_preset(self):
         """RRC ROV II, the paper's PID gains, set point [0.5, 0, 1, 0, 0, 0], 100 s."""
@@ -193,10 +244,13 @@ class TunerPage(pn.viewable.Viewer):
             self.picker.choose("rrc_rov2")
             self.kind.value = "PID"
             self.gains.set_controller(tm.paper_pid())
+            self._sync_setpoint_fields()
             self.set_setpoint(tm.PAPER_SETPOINT)
             self.duration.value = tm.PAPER_T_FINAL
         finally:
             self._hold = False
+        self.alert.clear()
+        self.choice_note.clear()
         self.note.visible = True
         self._sync_buttons()
         self.request_update()
@@ -210,16 +264,16 @@ class TunerPage(pn.viewable.Viewer):
         """eta_d [m, rad] from the fields (errors name the field)."""
         out = []
         for i, (w, (n, _)) in enumerate(zip(self.setpoint_widgets, SETPOINT_FIELDS)):
-            v = w.value
+            v = w.value if w.visible else 0.0
             if v is None or not math.isfinite(v):
-                raise ValueError(f"set point {n}: a finite number is required, got {v}")
+                raise InputError(f"set point {n}: a finite number is required, got {v}")
             out.append(math.radians(v) if i >= 3 else float(v))
         return out
 
     def t_final(self):
         v = self.duration.value
         if v is None or not math.isfinite(v) or v <= 0:
-            raise ValueError(f"Duration: must be a number > 0 s, got {v}")
+            raise InputError(f"Duration: must be a number > 0 s, got {v}")
         return float(v)
 
     def controller(self):
@@ -229,11 +283,11 @@ class TunerPage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ live response
     def _args(self):
         if self.picker.vehicle is None:
-            raise ValueError("Vehicle: no vehicle loaded")
+            raise InputError("Vehicle: no vehicle loaded")
         try:
             ctl = self.controller()
-        except (rda.RDAError, ValueError) as exc:
-            raise ValueError(f"Gains: {exc}") from exc
+        except rda.RDAError as exc:
+            raise InputError(f"Gains: {exc}") from exc
         reference = tm.reference(self.setpoint(), self.reference.value, self.ref_omega.value)
         return self.picker.vehicle, ctl, self.t_final(), reference
 
@@ -292,7 +346,7 @@ class TunerPage(pn.viewable.Viewer):
         self.response = resp
         self.runs += 1
         if self.alert.visible:
-            self.alert.visible = False
+            self.alert.clear()
         self.plots.show(resp.data)
         with_document_lock(partial(self._show_metrics, resp, self.runs))
 
@@ -301,7 +355,7 @@ class TunerPage(pn.viewable.Viewer):
             return
         self.metrics_pane.object = metrics_html(resp.metrics)
         res = resp.result
-        vehicle = getattr(self.picker.vehicle, "name", "")
+        vehicle = esc(getattr(self.picker.vehicle, "name", ""))
         self.status.object = (f'<span class="rda-tuner-summary" data-runs="{self.runs}" '
                               f'data-ms="{resp.seconds * 1e3:.1f}">Run {self.runs}: {vehicle}, '
                               f'{type(self.gains.base).__name__}, {len(res.t)} samples to {res.t[-1]:g} s, '
@@ -320,11 +374,12 @@ class TunerPage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ auto-tune
     def tune_spec(self):
         name = type(self.gains.base).__name__ if self.gains.base is not None else self.kind.value
-        if name not in rda.tuning.TUNABLE:
-            raise ValueError(f"{name} cannot be auto-tuned (rda.tuning tunes {', '.join(rda.tuning.TUNABLE)})")
+        if self.gains.base is None or not rda.tuning.tunable_gains(self.gains.base):
+            raise InputError(f"{name} cannot be auto-tuned: it declares no tunable gains "
+                             "(LQR is designed from the linearised model)")
         n = self.max_evaluations.value
         if n is None or n < 1:
-            raise ValueError(f"Max. evaluations: must be >= 1, got {n}")
+            raise InputError(f"Max. evaluations: must be >= 1, got {n}")
         self.controller()  # validates the start gains
         return tm.TuneSpec(self.picker.source, name, self.gains.gains(), self.t_final(), tuple(self.setpoint()),
                            self.method.value, int(n), int(self.tune_seed.value or 0))
@@ -339,7 +394,7 @@ class TunerPage(pn.viewable.Viewer):
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Auto-tune", exc))
             return
-        paper = spec.controller == "PID" and all(tuple(spec.gains[k]) == v for k, v in tm.PAPER_GAINS.items())
+        paper = tm.is_paper_pid(spec.controller, spec.gains)
         self._tune_job = job = jobs.Job()
         self._set_tuning(True)
         try:
@@ -405,13 +460,13 @@ class TunerPage(pn.viewable.Viewer):
         for g, w in self.bound_widgets.items():
             v = w.value
             if v is None or not math.isfinite(v) or v < 0:
-                raise ValueError(f"bound {g}: a relative half-width >= 0 is required, got {v}")
+                raise InputError(f"bound {g}: a relative half-width >= 0 is required, got {v}")
             if v > 0:
                 bounds[g] = float(v)
         bounds["C"] = rda.robustness.DEFAULT_BOUNDS["C"]
         n = self.n_samples.value
         if n is None or n < 1:
-            raise ValueError(f"Samples: must be >= 1, got {n}")
+            raise InputError(f"Samples: must be >= 1, got {n}")
         self.controller()
         return tm.RobustSpec(self.picker.source, name, self.gains.gains(), self.t_final(), tuple(self.setpoint()),
                              bounds, int(n), int(self.mc_seed.value or 0))
@@ -462,7 +517,7 @@ class TunerPage(pn.viewable.Viewer):
             return None
         finally:
             self._set_robust(False, what)
-        self.mc_alert.visible = False
+        self.mc_alert.clear()
         return parts[0]
 
     def cancel_robust(self):
@@ -481,9 +536,7 @@ class TunerPage(pn.viewable.Viewer):
             self.mc_status.object = f'<span class="rda-status">{what} running...</span>'
 
     def _robust_fail(self, message, alert_type="danger"):
-        self.mc_alert.alert_type = alert_type
-        self.mc_alert.object = message
-        self.mc_alert.visible = True
+        self.mc_alert.show(message, alert_type)
         if "running" in self.mc_status.object:
             self.mc_status.object = '<span class="rda-status">Previous results kept.</span>'
 
@@ -511,13 +564,11 @@ class TunerPage(pn.viewable.Viewer):
 
     # ------------------------------------------------------------------ helpers
     def _fail(self, message, alert_type="danger"):
-        self.alert.alert_type = alert_type
-        self.alert.object = message
-        self.alert.visible = True
+        self.alert.show(message, alert_type)
 
     def _sync_buttons(self):
         name = type(self.gains.base).__name__ if self.gains.base is not None else None
-        can_tune = name in rda.tuning.TUNABLE
+        can_tune = name is not None and bool(rda.tuning.tunable_gains(self.gains.base))
         self.tune_button.disabled = self.tuning or not can_tune
         self.pin_button.disabled = self.gains.base is None
 
@@ -547,6 +598,7 @@ class TunerPage(pn.viewable.Viewer):
         controls = pn.Column(
             pn.pane.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
             pn.pane.HTML('<h3 class="rda-section-title">Controller</h3>'), pn.Row(self.kind, self.preset),
+            self.choice_note,
             pn.pane.HTML('<h3 class="rda-section-title">Reference (set point)</h3>'),
             pn.Row(*self.setpoint_widgets[:3]), pn.Row(*self.setpoint_widgets[3:]),
             pn.Row(self.duration, self.reference, self.ref_omega),

@@ -76,7 +76,7 @@ def _imports(path):
 SHELL_MODULES = ("__init__.py", "app.py", "shell.py", "theme.py", "jobs.py", "runner.py", "results.py",
                  "signals.py", "pages/__init__.py", "pages/simulate.py", "pages/about.py",
                  "components/__init__.py", "components/commands.py", "components/errors.py",
-                 "components/pid_editor.py", "components/plots.py", "components/solver.py",
+                 "components/controller_editor.py", "components/plots.py", "components/solver.py",
                  "components/vehicle_picker.py")
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import rda_core as rda
-from rda_app.pages.simulate import OPEN_LOOP, PID
+from rda_app.pages.simulate import CLOSED_LOOP, OPEN_LOOP
 from rda_app.runner import run_simulation
 from rda_app.signals import CommandSpec, command_function
 
@@ -32,7 +32,7 @@ def test_defaults(page):
 
 def test_paper_preset_displays_rda_simulate(page, paper_result, run):
     page.apply_paper_preset()
-    assert page.mode.value == PID and page.note.visible
+    assert page.mode.value == CLOSED_LOOP and page.note.visible
     assert "1.68 m" in page.note.object and "0.79 m" in page.note.object
     assert [w.value for w in page.pid.gains["Kp"]] == [11, 11, 9, 1]
     assert [w.value for w in page.pid.gains["Ki"]] == [2, 4, 1, 2]
@@ -96,7 +96,7 @@ def test_command_signals():
 
 
 @pytest.mark.parametrize("edit, field", [
-    (lambda p: setattr(p.pid.gains["Kp"][2], "value", -1.0), "PID.Kp"),
+    (lambda p: setattr(p.pid.gains["Kp"][2], "value", -1.0), "Kp z [N/m]: must be >= 0.001"),
     (lambda p: setattr(p.pid.gains["Kd"][0], "value", None), "Kd x"),
     (lambda p: setattr(p.pid.setpoint_widgets[2], "value", None), "z_d"),
     (lambda p: setattr(p.solver.duration, "value", -5.0), "Duration"),
@@ -179,3 +179,61 @@ def test_run_simulation_stages(paper_result, paper_kwargs):
     assert csv == paper_result.to_csv()
     assert display.summary["samples"] == len(paper_result.t)
     np.testing.assert_array_equal(display.data["z"], paper_result["z"])
+
+
+@pytest.mark.parametrize("name", rda.vehicles.available())
+def test_closed_loop_offers_what_applies(page, name):
+    """Every controller that applies to the vehicle is offered, starting from its default_for gains."""
+    page.picker.choose(name)
+    vehicle = page.picker.vehicle
+    applies = [n for n, cls in rda.control.CONTROLLERS.items() if cls.applies_to(vehicle)[0]]
+    assert page.pid.kind.options == applies
+    base = page.pid.base
+    assert type(base).__name__ == page.pid.kind.value
+    expected = type(base).default_for(vehicle)
+    for g, ws in page.pid.gains.items():
+        np.testing.assert_array_equal([w.value for w in ws], np.atleast_1d(getattr(expected, g)), err_msg=g)
+    # set-point fields only on the DOFs the controller tracks
+    tracked = [w.visible for w in page.pid.setpoint_widgets]
+    assert tracked == [d in base.dofs for d in ("x", "y", "z", "phi", "theta", "psi")]
+
+
+@pytest.mark.parametrize("kind", ["PID", "NonlinearPID"])
+def test_bluerov2_closed_loop_reaches_set_point(page, run, kind):
+    """BlueROV2 Heavy (thrust-curve thrusters) under the paper's PID law and NonlinearPID."""
+    page.picker.choose("bluerov2_heavy")
+    page.mode.value = CLOSED_LOOP
+    page.pid.kind.value = kind
+    assert type(page.pid.base).__name__ == kind and not page.alert.visible
+    page.pid.set_setpoint([0.5, 0.0, 1.0, 0.0, 0.0, 0.0])
+    page.solver.set(60.0, rda.DEFAULT_METHOD, 1e-3)
+    run(page)
+    assert not page.alert.visible, page.alert.object
+    ctl = rda.control.CONTROLLERS[kind].default_for(page.picker.vehicle)
+    res = rda.simulate(page.picker.vehicle, 60.0, controller=ctl, setpoint=[0.5, 0, 1, 0, 0, 0], rtol=1e-3)
+    assert_displayed(page, res)
+    data = page.plots.source.data
+    assert data["x"][-1] == pytest.approx(0.5, abs=0.02) and data["z"][-1] == pytest.approx(1.0, abs=0.02)
+
+
+def test_dsrv_lqr_has_no_x_set_point(page, run):
+    page.picker.choose("dsrv")
+    page.mode.value = CLOSED_LOOP
+    assert page.pid.kind.options == ["LQR"] and page.pid.kind.value == "LQR"
+    visible = {w.label: w.visible for w in page.pid.setpoint_widgets}
+    assert visible["z_d [m]"] and not visible["x_d [m]"]
+    assert page.pid.setpoint()[0] == 0.0
+    page.pid.setpoint_widgets[2].value = 5.0
+    page.solver.set(60.0, rda.DEFAULT_METHOD, 1e-3)
+    run(page)
+    assert not page.alert.visible, page.alert.object
+    assert page.plots.source.data["z"][-1] == pytest.approx(5.0, abs=0.5)
+
+
+def test_vehicle_change_clears_note_and_errors(page, run):
+    page.apply_paper_preset()
+    page.solver.duration.value = -1.0
+    run(page)
+    assert page.note.visible and page.alert.visible
+    page.picker.choose("bluerov2_heavy")
+    assert not page.note.visible and not page.alert.visible

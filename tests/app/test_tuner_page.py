@@ -71,7 +71,7 @@ def test_default_start_is_default_for():
 
 def test_paper_preset_and_metrics(page):
     assert page.picker.key == "rrc_rov2" and page.kind.value == "PID" and page.note.visible
-    assert page.gains.gains() == {k: list(v) for k, v in tm.PAPER_GAINS.items()}
+    assert page.gains.gains() == {k: list(v) for k, v in rda.control.PAPER_GAINS.items()}
     assert page.setpoint() == PAPER and page.duration.value == 100.0
     res = rda.simulate(page.picker.vehicle, 100.0, controller=rda.control.PID.paper(), setpoint=PAPER)
     assert_shows(page, res)
@@ -134,15 +134,48 @@ def test_every_controller_runs_on_rrc_rov2(page, name):
 
 
 def test_controller_that_does_not_apply(page):
-    before = page.plots.source.data["z"]
+    """Only controllers that apply are offered: the DSRV gets LQR, with a note why the PID went."""
     page.picker.choose("dsrv")
-    assert page.alert.visible
-    assert "PID" in page.alert.object and "DSRV" in page.alert.object and "LQR" in page.alert.object
-    assert page.plots.source.data["z"] is before         # previous results kept
-    assert page.tune_button.disabled
-    page.kind.value = "LQR"
+    assert page.kind.options == ["LQR"] and page.kind.value == "LQR"
     assert not page.alert.visible, page.alert.object
+    assert not page.note.visible                         # the paper note belongs to the paper preset
+    assert page.choice_note.visible
+    assert "PID" in page.choice_note.object and "DSRV" in page.choice_note.object
+    assert "LQR" in page.choice_note.object
     assert page.gains.sliders == {}
+    assert page.tune_button.disabled
+    # set point only on the DSRV's tracked depth: no x set point is kept
+    visible = [w.visible for w in page.setpoint_widgets]
+    assert visible == [False, False, True, False, False, False]
+    assert page.setpoint()[0] == 0.0
+    assert page.response is not None and page.response.data["z_d"][-1] == 1.0
+
+
+@pytest.mark.parametrize("vehicle", rda.vehicles.available())
+def test_every_applicable_controller_offered(vehicle):
+    p = TunerPage()
+    p.picker.choose(vehicle)
+    v = p.picker.vehicle
+    assert p.kind.options == [n for n, c in rda.control.CONTROLLERS.items() if c.applies_to(v)[0]]
+    start = rda.control.CONTROLLERS[p.kind.value].default_for(v)
+    assert p.gains.gains() == tm.gains_of(start)
+    assert not p.alert.visible, p.alert.object
+
+
+def test_gain_sliders_read_gains_declaration():
+    p = TunerPage()
+    p.picker.choose("bluerov2_heavy")
+    for name in ("PID", "NonlinearPID", "SlidingMode", "CascadeHeading"):
+        p.kind.value = name
+        cls = rda.control.CONTROLLERS[name]
+        shown = [g for g in cls.GAINS if g.name in p.gains.sliders]
+        assert [g.name for g in shown] == list(p.gains.sliders)
+        for g in shown:
+            for w, d in zip(p.gains.sliders[g.name], tm.gain_dofs(p.gains.base, g.name)):
+                assert w.label == f"{g.name} {d} [{g.unit_for(d)}]"
+                assert g.lower <= w.start and w.end <= g.upper
+        assert not p.alert.visible, (name, p.alert.object)
+        assert p.response is not None and type(p.gains.base).__name__ == name
 
 
 def test_auto_tune_improves_and_loads_gains(page):
@@ -189,10 +222,18 @@ def test_auto_tune_cancel(page):
 
 
 def test_auto_tune_refused_for_lqr(page):
-    page.kind.value = "CascadeHeading"
+    page.kind.value = "LQR"
     assert page.tune_button.disabled
     asyncio.run(page.auto_tune())
-    assert page.alert.visible and "CascadeHeading cannot be auto-tuned" in page.alert.object
+    assert page.alert.visible and "LQR cannot be auto-tuned" in page.alert.object
+
+
+def test_cascade_heading_can_be_auto_tuned(page):
+    page.kind.value = "CascadeHeading"
+    assert not page.tune_button.disabled
+    spec = page.tune_spec()
+    assert spec.controller == "CascadeHeading"
+    assert rda.tuning.tunable_gains(page.gains.base) == ("Kp_psi", "Kd_psi", "K_o", "K_v")
 
 
 def test_robustness_monte_carlo_and_worst_case(page):
@@ -278,5 +319,6 @@ def test_smooth_reference_shapes_the_live_response():
     shown = page.response.data
     np.testing.assert_allclose(shown["z_d"], z_d)
     np.testing.assert_allclose(shown["z"], res["z"])
-    with pytest.raises(ValueError, match="omega"):
+    from rda_app.components.errors import InputError
+    with pytest.raises(InputError, match="omega"):
         tm.reference(sp, "smooth", 0.0)
