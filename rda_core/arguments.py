@@ -19,6 +19,26 @@ def is_real(value):
     return isinstance(value, Real) and not isinstance(value, (bool, np.bool_))
 
 
+def _as_array(name, value):
+    """np.asarray, with ragged or unconvertible input refused by name."""
+    try:
+        return np.asarray(value)
+    except (ValueError, TypeError) as exc:
+        raise ConfigurationError(f"{name} must be an array of numbers of one shape, got {type(value).__name__} "
+                                 f"({exc})") from None
+
+
+def _holds_bool(value):
+    """True when a (nested) list or tuple holds a bool (numpy turns [1.0, True] into [1.0, 1.0])."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind == "b"
+    if isinstance(value, (list, tuple)):
+        return any(_holds_bool(v) for v in value)
+    return False
+
+
 def real(name, value, *, low=None, high=None, low_open=False, allow_inf=False, unit=""):
     """A real number within ``[low, high]`` (``(low, high]`` with ``low_open``), as float."""
     u = f" {unit}" if unit else ""
@@ -46,10 +66,12 @@ def count(name, value, low, high):
 
 def array(name, value, shape=None, bound=None, unit=""):
     """A float array of real numbers (no strings, no booleans, finite, ``|x| <= bound``)."""
-    raw = np.asarray(value)
-    if raw.dtype.kind not in "iuf":
-        raise ConfigurationError(f"{name} must hold numbers, got {raw.dtype.kind == 'b' and 'booleans' or 'values'} "
-                                 f"{np.asarray(value, dtype=object).ravel()[:6].tolist()!r:.60}")
+    raw = _as_array(name, value)
+    booleans = _holds_bool(value)
+    if raw.dtype.kind not in "iuf" or booleans:
+        raise ConfigurationError(f"{name} must hold numbers, got {'booleans' if booleans else 'values'} "
+                                 f"{np.asarray(value, dtype=object).ravel()[:6].tolist()!r:.60} "
+                                 "(strings and booleans are not numbers)")
     arr = raw.astype(float)
     if shape is not None and arr.shape != shape:
         raise ConfigurationError(f"{name} needs shape {shape}, got {arr.shape}")
@@ -72,4 +94,72 @@ def callback(name, value, attribute=None):
     return value
 
 
-__all__ = ["is_real", "real", "count", "array", "callback"]
+#: Most points a frequency grid may hold: every analysis solves one complex linear system per
+#: frequency (and several measures do so in turn), so 100,000 points already take seconds and
+#: 1e7 would take minutes.
+MAX_FREQUENCIES = 100_000
+
+
+def frequencies(name, value, max_points=MAX_FREQUENCIES, unit="rad/s"):
+    """A frequency grid: a 1-D array of 1 .. ``max_points`` finite, non-negative, strictly increasing
+    numbers (no strings, no booleans), as float.
+
+    ``0`` is a valid frequency (the analyses then report an integrator's infinite gain by name).
+    """
+    raw = _as_array(name, value)
+    if raw.ndim != 1:
+        raise ConfigurationError(f"{name} must be a 1-D sequence of frequencies [{unit}], got "
+                                 f"{'a single number' if raw.ndim == 0 else f'an array of shape {raw.shape}'}; "
+                                 f"pass e.g. [0.1, 1.0, 10.0] or numpy.logspace(-2, 2, 200)")
+    if raw.size == 0:
+        raise ConfigurationError(f"{name} is empty: give at least one frequency [{unit}], or omit it for "
+                                 "the default grid around the model's modes")
+    if raw.size > max_points:
+        raise ConfigurationError(f"{name} has {raw.size:,} frequencies; at most {max_points:,} are evaluated "
+                                 f"(each costs a complex linear solve): use a coarser grid, e.g. "
+                                 f"numpy.logspace(..., {min(max_points, 1000)})")
+    arr = array(name, value, unit=unit)
+    if np.any(arr < 0):
+        bad = arr[arr < 0][0]
+        raise ConfigurationError(f"{name} must hold frequencies >= 0 {unit}, got {bad:g}; a negative frequency "
+                                 "gives the complex conjugate response: use |omega|")
+    if arr.size > 1 and np.any(np.diff(arr) <= 0):
+        k = int(np.nonzero(np.diff(arr) <= 0)[0][0])
+        raise ConfigurationError(f"{name} must be strictly increasing, but {name}[{k + 1}] = {arr[k + 1]:g} "
+                                 f"follows {arr[k]:g}: sort it and remove repeated points (numpy.unique)")
+    return arr
+
+
+def tolerance(name, value, relative=True, unit=""):
+    """A tolerance: a finite number ``>= 0`` (``< 1`` when ``relative``), as float."""
+    if relative:
+        v = real(name, value, low=0.0)
+        if v >= 1.0:
+            raise ConfigurationError(f"{name} is a relative tolerance and must be below 1, got {v:g}; "
+                                     "typical values are 1e-12 .. 1e-3")
+        return v
+    return real(name, value, low=0.0, unit=unit)
+
+
+def names(name, value, allowed, what="names", allow_empty=False):
+    """A sequence of distinct strings, each one of ``allowed``, as a tuple."""
+    if isinstance(value, str) or not isinstance(value, (list, tuple, np.ndarray)):
+        raise ConfigurationError(f"{name} must be a list of {what}, e.g. [{', '.join(map(repr, list(allowed)[:2]))}]"
+                                 f", got {type(value).__name__} {value!r:.40}")
+    items = list(value.tolist() if isinstance(value, np.ndarray) else value)
+    wrong = [v for v in items if not isinstance(v, str)]
+    if wrong:
+        raise ConfigurationError(f"{name} must hold strings ({what}), got {wrong[0]!r:.40}")
+    if not items and not allow_empty:
+        raise ConfigurationError(f"{name} is empty: give at least one of {tuple(allowed)}")
+    unknown = [v for v in items if v not in allowed]
+    if unknown:
+        raise ConfigurationError(f"{name} {unknown} are not {what} of the model ({', '.join(allowed)})")
+    if len(set(items)) != len(items):
+        twice = sorted({v for v in items if items.count(v) > 1})
+        raise ConfigurationError(f"{name} names {twice} more than once")
+    return tuple(items)
+
+
+__all__ = ["is_real", "real", "count", "array", "callback", "frequencies", "tolerance", "names",
+           "MAX_FREQUENCIES"]

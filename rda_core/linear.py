@@ -28,6 +28,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
+from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, SingularityError
 from rda_core.model import Plant
 
@@ -36,6 +37,10 @@ DOF_TO_ETA = {"u": "x", "v": "y", "w": "z", "p": "phi", "q": "theta", "r": "psi"
 #: States that integrate a velocity; they never need trimming.
 POSITION_STATES = ("x", "y", "z", "psi")
 STEP = 6.0555e-6  # ~ eps ** (1/3)
+#: Largest |x0|, |u0| accepted (as rda.simulate: no vehicle state or command is this large).
+MAX_MAGNITUDE = 1e9
+#: Largest held body velocity of a trim [m/s, rad/s].
+MAX_TRIM_SPEED = 100.0
 
 
 @dataclass(frozen=True)
@@ -65,7 +70,10 @@ class Linearization:
 def _fun(model):
     kernel = model.kernel() if isinstance(model, Plant) else None
     if kernel is not None:
-        return lambda x, u: np.array(kernel(0.0, x.tolist(), u.tolist()))
+        # float64 arrays, never lists: the compiled laws take arrays (lists are numba's deprecated
+        # "reflected list" type and a compilation per call signature)
+        return lambda x, u: np.array(kernel(0.0, np.ascontiguousarray(x, dtype=float),
+                                            np.ascontiguousarray(u, dtype=float)))
     return lambda x, u: np.asarray(model.derivative(0.0, x, u), dtype=float)
 
 
@@ -117,6 +125,48 @@ def _force_weight(model, names):
     return M if M.shape == (6, 6) else None
 
 
+def _check_model(model):
+    """Refuse anything that is not a model of the protocol (a vehicle or a Plant), by name."""
+    missing = [a for a in ("state_names", "input_names", "default_state") if not hasattr(model, a)]
+    if missing or not (isinstance(model, Plant) or hasattr(model, "derivative") or hasattr(model, "jacobian")):
+        raise ConfigurationError(f"model must be a vehicle (rda.vehicles.load) or a Plant (rda.build_plant), got "
+                                 f"{type(model).__name__}{f' (it has no {missing[0]})' if missing else ''}")
+
+
+def _check_velocity(name, velocity, names):
+    """A trim's held velocities: None or a dict state name -> finite number (not a string or bool)."""
+    if velocity is None:
+        return {}
+    if not isinstance(velocity, dict):
+        raise ConfigurationError(f"{name} must be a dict of held body velocities, e.g. {{'u': 1.5}} "
+                                 f"({{}} = hover), got {type(velocity).__name__} {velocity!r:.40}")
+    out = {}
+    for key, value in velocity.items():
+        if not isinstance(key, str) or key not in names:
+            raise ConfigurationError(f"{name} key {key!r} is not a state of the model ({', '.join(names)})")
+        bound = MAX_TRIM_SPEED if key in VELOCITIES else MAX_MAGNITUDE
+        unit = "m/s" if key in VELOCITIES[:3] else "rad/s" if key in VELOCITIES else ""
+        out[key] = Arg.real(f"{name}[{key!r}]", value, low=-bound, high=bound, unit=unit)
+    return out
+
+
+def _check_inputs_vector(name, u, model):
+    """u0 / u_guess: None or one finite number per model input."""
+    if u is None:
+        return None
+    in_names = tuple(model.input_names)
+    arr = Arg.array(name, u, bound=MAX_MAGNITUDE).reshape(-1)
+    if arr.size != len(in_names):
+        raise ConfigurationError(f"{name} needs {len(in_names)} values, one per model input "
+                                 f"({', '.join(in_names)}), got {arr.size}")
+    return arr
+
+
+def _check_state_vector(name, x):
+    """x0 / x_guess: None or finite numbers (the length is checked by _full_state)."""
+    return None if x is None else Arg.array(name, x, bound=MAX_MAGNITUDE).reshape(-1)
+
+
 def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None):
     """Find a steady operating point (trim) with the body velocities held.
 
@@ -164,6 +214,15 @@ def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None
         their limits).  ``exc.unbalanced`` and ``exc.forces`` hold the values.
     """
     from rda_core.errors import TrimError
+    _check_model(model)
+    names = tuple(model.state_names)
+    velocity = _check_velocity("velocity", velocity, names)
+    x_guess = _check_state_vector("x_guess", x_guess)
+    if x_guess is not None:
+        x_guess = _full_state(model, x_guess, "x_guess")
+    u_guess = _check_inputs_vector("u_guess", u_guess, model)
+    if free_states is not None:
+        free_states = Arg.names("free_states", free_states, names, "states", allow_empty=True)
     acts = model.actuators if isinstance(model, Plant) else None
     if acts is not None and model.controller is None and free_states is None and u_guess is None \
             and all(hasattr(acts, a) for a in ("command_for_force", "steady_state")):
@@ -360,8 +419,8 @@ def _operating_point(model, x0, u0):
     return x, u
 
 
-def _full_state(model, x0):
-    x0 = np.asarray(x0, dtype=float)
+def _full_state(model, x0, name="x0"):
+    x0 = np.asarray(x0, dtype=float).reshape(-1)
     full = np.array(model.default_state(), dtype=float)
     if x0.size == full.size:
         return x0.copy()
@@ -369,19 +428,26 @@ def _full_state(model, x0):
     if x0.size == len(vehicle.state_names):
         full[:x0.size] = x0
         return full
-    raise ConfigurationError(f"x0 needs {len(vehicle.state_names)} vehicle or {full.size} plant states, got {x0.size}")
+    raise ConfigurationError(f"{name} needs {len(vehicle.state_names)} vehicle or {full.size} plant states "
+                             f"({', '.join(model.state_names)}), got {x0.size}")
 
 
 def _controlled_dofs(model):
-    """The DOFs a closed loop's controller tracks (its ``dofs``), or ()."""
+    """The DOFs a closed loop's controller tracks, or ().
+
+    A bound controller (:class:`rda_core.control._base.BoundController`) holds its
+    :class:`~rda_core.control._base.Controller` as ``.controller``, whose ``dofs`` are the
+    NED DOFs it tracks (``None`` for controllers that track none, e.g. the allocation);
+    only those with a set point among the bound controller's ``setpoint_names`` count.
+    """
     if not isinstance(model, Plant) or model.controller is None:
         return ()
     bound = model.controller
-    for ctl in (getattr(bound, "pid", None), getattr(bound, "controller", None), bound):
-        dofs = getattr(ctl, "dofs", None)
-        if dofs:
-            return tuple(dofs)
-    return ()
+    dofs = getattr(getattr(bound, "controller", None), "dofs", None)
+    if not dofs:
+        return ()
+    setpoints = tuple(getattr(bound, "setpoint_names", ()) or ())
+    return tuple(d for d in dofs if not setpoints or f"{d}_d" in setpoints)
 
 
 def default_outputs(model):
@@ -420,15 +486,37 @@ def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
         velocities (``{}`` = hover: all velocities 0, thrust solved for).
     inputs : sequence of str, optional
         Keep only these inputs (e.g. the controlled set points of a closed
-        loop).  Default: all, except that a closed loop with a PID keeps the
-        set points of its controlled DOFs.
+        loop).  Default: all, except that a closed loop whose controller
+        tracks DOFs (its ``dofs``: PID, LQR, ...) keeps the set points of
+        those DOFs.
 
     Returns
     -------
     Linearization
+
+    Raises
+    ------
+    ConfigurationError
+        An argument is not valid; the message names it (``x0``, ``u0``,
+        ``outputs``, ``inputs``, ``trim['u']``) and the reason: vectors of the
+        wrong length or holding NaN, strings or booleans, unknown names, held
+        speeds that are not finite numbers within +-100 m/s (rad/s).
+    TrimError
+        ``trim`` given and no exact trim exists (see :func:`find_trim`).
     """
+    _check_model(model)
     names = tuple(model.state_names)
+    in_names = tuple(model.input_names)
+    x0 = _check_state_vector("x0", x0)
+    if x0 is not None:
+        x0 = _full_state(model, x0, "x0")
+    u0 = _check_inputs_vector("u0", u0, model)
+    if outputs is not None:
+        outputs = Arg.names("outputs", outputs, names, "states", allow_empty=True)
+    if inputs is not None:
+        inputs = Arg.names("inputs", inputs, in_names, "inputs")
     if trim is not None:
+        trim = _check_velocity("trim", trim, names)
         x0, u0, res = find_trim(model, trim, x_guess=x0, u_guess=u0)
     else:
         x0, u0 = _operating_point(model, x0, u0)
@@ -439,7 +527,6 @@ def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
     missing = [o for o in outputs if o not in names]
     if missing:
         raise ConfigurationError(f"outputs {missing} are not states of the model ({', '.join(names)})")
-    in_names = tuple(model.input_names)
     if inputs is None and _controlled_dofs(model):
         inputs = tuple(f"{d}_d" for d in _controlled_dofs(model) if f"{d}_d" in in_names) or None
     if inputs is not None:

@@ -3,6 +3,7 @@
 import control as ct
 import numpy as np
 
+from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, SingularFrequencyError
 
 #: A pole within this distance of j omega (relative to max(1, |omega|)) makes G(j omega) singular.
@@ -10,19 +11,45 @@ POLE_TOL = 1e-10
 
 
 def as_statespace(system):
-    """A python-control StateSpace from a StateSpace, a Linearization or (A, B, C, D)."""
+    """A python-control StateSpace from a StateSpace, a Linearization or (A, B, C, D).
+
+    Raises
+    ------
+    ConfigurationError
+        ``system`` is none of these, or its matrices hold NaN, infinities, strings or
+        booleans, or have inconsistent sizes.
+    """
     sys = getattr(system, "sys", system)
-    if isinstance(sys, ct.StateSpace):
-        return sys
     if isinstance(sys, ct.TransferFunction):
-        return ct.ss(sys)
-    if isinstance(sys, (tuple, list)) and len(sys) == 4:
-        return ct.ss(*sys)
-    raise ConfigurationError(f"expected a StateSpace, a Linearization or (A, B, C, D), got {type(system).__name__}")
+        try:
+            sys = ct.ss(sys)
+        except Exception as exc:  # noqa: BLE001 - python-control's own error, reported by name
+            raise ConfigurationError(f"system: the transfer function has no state-space realisation ({exc})") \
+                from None
+    elif isinstance(sys, (tuple, list)) and len(sys) == 4:
+        mats = [Arg.array(f"system ({name})", M) for name, M in zip("ABCD", sys)]
+        try:
+            sys = ct.ss(*mats)
+        except Exception as exc:  # noqa: BLE001 - python-control's own error, reported by name
+            raise ConfigurationError(f"system (A, B, C, D) is not a consistent state-space model: {exc}") from None
+    if not isinstance(sys, ct.StateSpace):
+        raise ConfigurationError(f"system must be a StateSpace, a Linearization (rda.linearize) or (A, B, C, D), "
+                                 f"got {type(system).__name__}")
+    for name in "ABCD":
+        M = np.asarray(getattr(sys, name))
+        if M.size and not np.all(np.isfinite(M)):
+            raise ConfigurationError(f"system: its matrix {name} holds NaN or infinite entries; linearise at a "
+                                     "finite operating point")
+    return sys
 
 
 def default_omega(sys, n=200):
-    """Logarithmic frequency grid [rad/s] covering the system's modes (two decades beyond)."""
+    """Logarithmic frequency grid [rad/s] covering the system's modes (two decades beyond).
+
+    ``n``: number of points, 1 .. :data:`rda_core.arguments.MAX_FREQUENCIES`.
+    """
+    sys = as_statespace(sys)
+    n = Arg.count("n", n, 1, Arg.MAX_FREQUENCIES)
     poles = np.abs(np.linalg.eigvals(sys.A)) if sys.nstates else np.array([1.0])
     poles = poles[poles > 1e-9]
     lo = poles.min() / 100 if poles.size else 1e-3
@@ -45,19 +72,29 @@ def check_frequencies(sys, omega):
                 "nearby frequency, or use dc_gain() (None for integrating plants)", omega=float(w))
 
 
+def grid(sys, omega):
+    """``omega`` checked (:func:`rda_core.arguments.frequencies`), or the default grid when None."""
+    return default_omega(sys) if omega is None else Arg.frequencies("omega", omega)
+
+
 def frequency_response(system, omega):
     """G(j omega) as an array (n_omega, n_outputs, n_inputs), evaluated at s = j omega.
 
     (The original toolbox evaluated at real s = omega; this is the corrected form.)
 
+    ``omega``: 1 .. :data:`rda_core.arguments.MAX_FREQUENCIES` finite, non-negative,
+    strictly increasing frequencies [rad/s].
+
     Raises
     ------
+    ConfigurationError
+        ``omega`` is not such a grid (the message says why).
     SingularFrequencyError
         A pole lies on the imaginary axis at one of the frequencies (e.g.
         omega = 0 with integrators).
     """
     sys = as_statespace(system)
-    omega = np.asarray(omega, dtype=float)
+    omega = Arg.frequencies("omega", omega)
     check_frequencies(sys, omega)
     A, B, C, D = (np.asarray(m, dtype=complex) for m in (sys.A, sys.B, sys.C, sys.D))
     n = A.shape[0]

@@ -13,13 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rda_core.analysis._common import as_statespace, default_omega
+from rda_core.analysis._common import as_statespace, default_omega, grid
 from rda_core.analysis.frequency import bandwidth, condition_number, rga, singular_values
 from rda_core.analysis.gershgorin import coupling_discs, gershgorin_bands
 from rda_core.analysis.modes import modes
 from rda_core.analysis.rank import normal_rank
 from rda_core.analysis.structure import controllability, observability
 from rda_core.analysis.zeros import transmission_zeros
+from rda_core.errors import ConfigurationError
 
 
 @dataclass(frozen=True)
@@ -124,13 +125,18 @@ def analyse(system, vehicle=None, omega=None):
         For the coupling discs of -M^-1 (C + D).
     omega : array_like, optional
         Frequency grid [rad/s]; default 200 log-spaced points around the modes.
+        Finite, non-negative, strictly increasing, at most
+        :data:`rda_core.arguments.MAX_FREQUENCIES` points.
 
     Returns
     -------
     Dashboard
     """
     sys = as_statespace(system)
-    omega = default_omega(sys, 200) if omega is None else np.asarray(omega, dtype=float)
+    omega = default_omega(sys, 200) if omega is None else grid(sys, omega)
+    if vehicle is not None and not hasattr(vehicle, "state_names"):
+        raise ConfigurationError(f"vehicle must be None or a vehicle (rda.vehicles.load), got "
+                                 f"{type(vehicle).__name__}")
     square = sys.ninputs == sys.noutputs
     coupling = None
     if vehicle is not None and all(hasattr(vehicle, a) for a in ("M", "C", "D")):

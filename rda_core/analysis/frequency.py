@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from rda_core.analysis._common import as_statespace, default_omega, frequency_response
-from rda_core.analysis.rank import normal_rank
+from rda_core.analysis._common import as_statespace, frequency_response, grid
+from rda_core.analysis.rank import NormalRank, normal_rank
 from rda_core.errors import ConfigurationError
 
 #: Relative tolerance of the bandwidth crossing found by root finding (on log omega).
@@ -40,9 +40,13 @@ class SingularValues:
 
 
 def singular_values(system, omega=None):
-    """Singular values of G(j omega) on a frequency grid [rad/s]."""
+    """Singular values of G(j omega) on a frequency grid [rad/s].
+
+    ``omega``: finite, non-negative, strictly increasing, at most
+    :data:`rda_core.arguments.MAX_FREQUENCIES` points; default around the modes.
+    """
     sys = as_statespace(system)
-    omega = default_omega(sys) if omega is None else np.asarray(omega, dtype=float)
+    omega = grid(sys, omega)
     G = frequency_response(sys, omega)
     return SingularValues(omega=omega, sigma=np.linalg.svd(G, compute_uv=False))
 
@@ -90,8 +94,9 @@ def condition_number(system, omega=None, nrank=None):
         From :func:`rda_core.analysis.rank.normal_rank` (computed if omitted).
     """
     sys = as_statespace(system)
+    omega = grid(sys, omega)
+    nrank = _check_nrank(sys, nrank)
     sv = singular_values(sys, omega)
-    nrank = normal_rank(sys) if nrank is None else nrank
     G0 = dc_gain(sys)
     if not nrank.full:
         r = max(nrank.rank, 1)
@@ -108,6 +113,16 @@ def condition_number(system, omega=None, nrank=None):
         s0 = np.linalg.svd(G0, compute_uv=False)
         dc = float(s0[0] / s0[-1]) if s0[-1] > 0 else float("inf")
     return ConditionNumber(omega=sv.omega, gamma=gamma, dc=dc, low_frequency=float(gamma[0]))
+
+
+def _check_nrank(sys, nrank):
+    """nrank as given (a NormalRank of a system of the same size) or computed."""
+    if nrank is None:
+        return normal_rank(sys)
+    if not isinstance(nrank, NormalRank) or (nrank.n_inputs, nrank.n_outputs) != (sys.ninputs, sys.noutputs):
+        raise ConfigurationError(f"nrank must be the NormalRank of this system (rda.analysis.normal_rank(system)), "
+                                 f"got {type(nrank).__name__}")
+    return nrank
 
 
 BANDWIDTH_DEFINITIONS = {
@@ -158,11 +173,12 @@ def bandwidth(system, omega=None, kind=None, nrank=None):
     Bandwidth
     """
     sys = as_statespace(system)
+    omega = grid(sys, omega)
     if kind is None:
         kind = "crossover" if dc_gain(sys) is None else "sigma_min_3db"
-    if kind not in BANDWIDTH_DEFINITIONS:
+    if not isinstance(kind, str) or kind not in BANDWIDTH_DEFINITIONS:
         raise ConfigurationError(f"bandwidth kind must be one of {list(BANDWIDTH_DEFINITIONS)}, got {kind!r}")
-    nrank = normal_rank(sys) if nrank is None else nrank
+    nrank = _check_nrank(sys, nrank)
     idx = -1 if nrank.full else max(nrank.rank, 1) - 1
     definition = BANDWIDTH_DEFINITIONS[kind]
     if not nrank.full:
@@ -175,6 +191,8 @@ def bandwidth(system, omega=None, kind=None, nrank=None):
         for _ in range(6):  # integrators: extend the grid downwards until sigma_min starts above 0 dB
             if smin[0] >= level:
                 break
+            if sv.omega[0] <= 0:
+                break   # a grid from 0 cannot be extended downwards
             lower = np.logspace(np.log10(sv.omega[0]) - 1, np.log10(sv.omega[0]), 20, endpoint=False)
             ext = singular_values(sys, lower)
             sv = SingularValues(np.concatenate([lower, sv.omega]), np.vstack([ext.sigma, sv.sigma]))
@@ -187,8 +205,14 @@ def bandwidth(system, omega=None, kind=None, nrank=None):
     if below.size == 0 or below[0] == 0 or not level > 0:
         return Bandwidth(None, definition, kind, level, idx)
     k = below[0]
-    lo, hi = np.log(sv.omega[k - 1]), np.log(sv.omega[k])
+    hi = np.log(sv.omega[k])
     g = lambda lw: np.log(_sigma(sys, np.exp(lw), idx)) - np.log(level)  # noqa: E731
+    if sv.omega[k - 1] > 0:
+        lo = np.log(sv.omega[k - 1])
+    else:   # the grid starts at omega = 0: bracket from 1e-13 omega_k (the crossing is that low or 0)
+        lo = hi - 30.0
+        if g(lo) < 0:
+            return Bandwidth(float(np.exp(lo)), definition, kind, float(level), idx)
     root = brentq(g, lo, hi, xtol=1e-14, rtol=BANDWIDTH_RTOL, maxiter=200)
     return Bandwidth(float(np.exp(root)), definition, kind, float(level), idx)
 
@@ -208,6 +232,6 @@ def rga(system, omega=None):
         An omega at a pole on the imaginary axis (omega = 0 with integrators).
     """
     sys = as_statespace(system)
-    omega = default_omega(sys) if omega is None else np.asarray(omega, dtype=float)
+    omega = grid(sys, omega)
     G = frequency_response(sys, omega)
     return omega, G * np.transpose(np.linalg.pinv(G, rcond=1e-12), (0, 2, 1))

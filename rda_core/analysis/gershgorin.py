@@ -20,8 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rda_core.analysis._common import as_statespace, default_omega, frequency_response
+from rda_core import arguments as Arg
+from rda_core.analysis._common import as_statespace, frequency_response, grid
 from rda_core.errors import ConfigurationError
+
+#: Most speeds of a coupling-disc sweep (each evaluates C(nu) and D(nu) once).
+MAX_SPEEDS = 10_000
+#: Largest |speed| of a coupling-disc sweep [m/s, rad/s]: no vehicle moves this fast.
+MAX_SPEED = 100.0
 
 #: Relative tolerance on the dominance ratio radius / |g_ii| (and on |g_ii + 1| vs the radius).
 DOMINANCE_TOL = 1e-9
@@ -79,7 +85,8 @@ def gershgorin_bands(system, omega=None, tol=DOMINANCE_TOL):
     system : StateSpace or Linearization (square)
     omega : array_like, optional  [rad/s]
     tol : float
-        Relative tolerance of the dominance verdicts (:data:`DOMINANCE_TOL`).
+        Relative tolerance of the dominance verdicts (:data:`DOMINANCE_TOL`),
+        0 <= tol < 1.
 
     Returns
     -------
@@ -87,9 +94,10 @@ def gershgorin_bands(system, omega=None, tol=DOMINANCE_TOL):
     bands : list of GershgorinBand
     """
     sys = as_statespace(system)
+    tol = Arg.tolerance("tol", tol)
     if sys.ninputs != sys.noutputs:
         raise ConfigurationError(f"Gershgorin bands need a square system, got {sys.noutputs} x {sys.ninputs}")
-    omega = default_omega(sys) if omega is None else np.asarray(omega, dtype=float)
+    omega = grid(sys, omega)
     G = frequency_response(sys, omega)
     mag = np.abs(G)
     diag = np.einsum("kii->ki", G)
@@ -145,14 +153,27 @@ def coupling_discs(vehicle, speeds=None, direction=None):
     ----------
     vehicle : MatrixVehicle (needs ``M``, ``C(nu)``, ``D(nu)``)
     speeds : array_like, optional
-        Default 0.01 to 0.2 in 20 steps (the toolbox's range) [m/s, rad/s].
+        Default 0.01 to 0.2 in 20 steps (the toolbox's range) [m/s, rad/s];
+        1 .. :data:`MAX_SPEEDS` finite numbers within +-:data:`MAX_SPEED`.
     direction : array_like (6,), optional
-        Default (1, 1, 1, 1, 1, 1).
+        Default (1, 1, 1, 1, 1, 1); finite, not all zero, |entries| <= 1e3.
     """
     if not all(hasattr(vehicle, a) for a in ("M", "C", "D")):
         raise ConfigurationError(f"coupling discs need a matrix vehicle (M, C, D); got {type(vehicle).__name__}")
-    speeds = np.linspace(0.01, 0.2, 20) if speeds is None else np.asarray(speeds, dtype=float)
-    direction = np.ones(6) if direction is None else np.asarray(direction, dtype=float)
+    if speeds is None:
+        speeds = np.linspace(0.01, 0.2, 20)
+    else:
+        speeds = Arg.array("speeds", speeds, bound=MAX_SPEED, unit="m/s or rad/s")
+        if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_SPEEDS:
+            raise ConfigurationError(f"speeds must be a 1-D list of 1 to {MAX_SPEEDS:,} speeds [m/s, rad/s], got "
+                                     f"shape {speeds.shape}")
+    if direction is None:
+        direction = np.ones(6)
+    else:
+        direction = Arg.array("direction", direction, shape=(6,), bound=1e3)
+        if not direction.any():
+            raise ConfigurationError("direction must not be all zero: it is the body velocity direction "
+                                     "(u, v, w, p, q, r) the speeds scale")
     Minv = np.linalg.inv(vehicle.M)
     centres, radii = [], []
     for s in speeds:

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rda_core import arguments as Arg
 from rda_core.analysis._common import as_statespace, dominant_states
 
 #: |Re(lambda)| below this (1/s) counts as marginal (integrators, undamped oscillators)
@@ -39,7 +40,7 @@ def modes(system, tol=MARGINAL_TOL):
     ----------
     system : StateSpace or Linearization
     tol : float
-        Marginal-stability tolerance on Re(pole) [1/s].
+        Marginal-stability tolerance on Re(pole) [1/s], a finite number >= 0.
 
     Returns
     -------
@@ -48,6 +49,7 @@ def modes(system, tol=MARGINAL_TOL):
         Im >= 0 is listed.  A pole at the origin has zeta = nan.
     """
     sys = as_statespace(system)
+    tol = Arg.tolerance("tol", tol, relative=False, unit="1/s")
     names = sys.state_labels
     vals, vecs = np.linalg.eig(sys.A)
     out = []

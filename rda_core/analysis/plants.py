@@ -84,6 +84,8 @@ def plant_kinds(vehicle):
 
 def operating_points(vehicle, kind):
     """The operating points that exist for ``vehicle`` and plant ``kind``: dict key -> label."""
+    if not isinstance(kind, str) or kind not in PLANT_LABELS:
+        raise ConfigurationError(f"plant kind must be one of {list(PLANT_LABELS)}, got {kind!r}")
     out = {"default": POINT_LABELS["default"]}
     if kind == "pid":
         return out

@@ -30,6 +30,7 @@ import control as ct
 import numpy as np
 from scipy.linalg import null_space, orth
 
+from rda_core import arguments as Arg
 from rda_core.analysis._common import as_statespace, evaluate
 
 #: Relative singular-value threshold of the normal rank (equilibrated G).
@@ -138,13 +139,14 @@ def normal_rank(system, tol=RANK_TOL):
     ----------
     system : StateSpace or Linearization
     tol : float
-        Relative singular-value threshold on the equilibrated G.
+        Relative singular-value threshold on the equilibrated G, 0 <= tol < 1.
 
     Returns
     -------
     NormalRank
     """
     sys = as_statespace(system)
+    tol = Arg.tolerance("tol", tol)
     ny, nu = sys.noutputs, sys.ninputs
     G = evaluate(sys, test_points(sys))                       # (k, ny, nu)
     stacked_cols = G.reshape(-1, nu)                          # inputs: G(s_i) v = 0 for all i

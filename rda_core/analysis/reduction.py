@@ -53,6 +53,10 @@ def balanced_reduction(system, order):
         unstable/marginal modes.
     """
     sys = as_statespace(system)
+    if not isinstance(order, (int, np.integer)) or isinstance(order, (bool, np.bool_)):
+        raise ConfigurationError(f"order must be an integer number of states, got {type(order).__name__} "
+                                 f"{order!r:.40}")
+    order = int(order)
     hsv = hankel_singular_values(sys)
     n_unstable = sys.nstates - hsv.size
     if not n_unstable <= order <= sys.nstates:

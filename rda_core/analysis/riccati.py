@@ -35,6 +35,7 @@ is raised with the value reached.
 import numpy as np
 from scipy.linalg import LinAlgError, solve_continuous_are, solve_continuous_lyapunov
 
+from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, RiccatiError
 
 #: Largest relative CARE residual accepted (see the module docstring).
@@ -55,15 +56,21 @@ def care_residual(A, B, Q, R, X, N=None):
 
 
 def _check(A, B, Q, R, N):
-    A, B, Q, R = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (A, B, Q, R))
+    A, B, Q, R = (np.atleast_2d(Arg.array(f"lqr_gain: {name}", M)) for name, M in zip("ABQR", (A, B, Q, R)))
+    if B.ndim != 2:
+        raise ConfigurationError(f"lqr_gain: B must be a matrix (n x m), got shape {B.shape}")
     n, m = B.shape
     if A.shape != (n, n):
         raise ConfigurationError(f"lqr_gain: A must be {n} x {n} (B has {n} rows), got {A.shape}")
     if Q.shape != (n, n) or R.shape != (m, m):
         raise ConfigurationError(f"lqr_gain: Q must be {n} x {n} and R {m} x {m}, got {Q.shape} and {R.shape}")
-    N = np.zeros((n, m)) if N is None else np.asarray(N, dtype=float).reshape(n, m)
-    if not np.all(np.isfinite(A)) or not np.all(np.isfinite(B)):
-        raise ConfigurationError("lqr_gain: A and B must be finite")
+    if N is None:
+        N = np.zeros((n, m))
+    else:
+        N = Arg.array("lqr_gain: N", N)
+        if N.size != n * m:
+            raise ConfigurationError(f"lqr_gain: N must be {n} x {m}, got shape {N.shape}")
+        N = N.reshape(n, m)
     if np.abs(Q - Q.T).max() > 1e-12 * max(1.0, np.abs(Q).max()) or \
             np.abs(R - R.T).max() > 1e-12 * max(1.0, np.abs(R).max()):
         raise ConfigurationError("lqr_gain: Q and R must be symmetric")
@@ -109,6 +116,7 @@ def lqr_gain(A, B, Q, R, N=None, bound=RESIDUAL_BOUND):
         ``bound``.
     """
     A, B, Q, R, N = _check(A, B, Q, R, N)
+    bound = Arg.real("lqr_gain: bound", bound, low=0.0, low_open=True, high=1.0)
     try:
         X = solve_continuous_are(A, B, Q, R, s=N, balanced=True)
     except (LinAlgError, ValueError) as exc:

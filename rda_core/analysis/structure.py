@@ -46,6 +46,7 @@ import control as ct
 import numpy as np
 from scipy.linalg import qr, schur, solve_continuous_lyapunov, solve_sylvester, svdvals
 
+from rda_core import arguments as Arg
 from rda_core.analysis._common import as_statespace, dominant_states
 from rda_core.analysis.modes import MARGINAL_TOL
 
@@ -322,6 +323,7 @@ def _pbh_margin(Ab, Mb, lost, kind):
 
 def _test(system, kind, tol):
     sys = as_statespace(system)
+    tol = Arg.tolerance("tol", tol)
     A, B, C = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C))
     n = A.shape[0]
     names = tuple(sys.state_labels)
@@ -352,7 +354,8 @@ def controllability(system, tol=STAIRCASE_TOL):
     ----------
     system : StateSpace or Linearization
     tol : float
-        Relative rank tolerance on the balanced model (see the module docstring).
+        Relative rank tolerance on the balanced model (see the module docstring),
+        0 <= tol < 1.
 
     Returns
     -------
@@ -368,7 +371,7 @@ def observability(system, tol=STAIRCASE_TOL):
     ----------
     system : StateSpace or Linearization
     tol : float
-        Relative rank tolerance on the balanced model.
+        Relative rank tolerance on the balanced model, 0 <= tol < 1.
 
     Returns
     -------
@@ -380,6 +383,7 @@ def observability(system, tol=STAIRCASE_TOL):
 def minimal_order(system, tol=STAIRCASE_TOL):
     """Order of the minimal realisation (python-control ``minreal``, SLICOT TB01PD, same tolerance)."""
     sys = as_statespace(system)
+    tol = Arg.tolerance("tol", tol)
     if sys.nstates == 0:
         return 0
     return int(ct.minreal(sys, tol=tol, verbose=False).nstates)

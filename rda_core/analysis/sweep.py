@@ -4,8 +4,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError
 from rda_core.simulation import simulate
+
+#: Most amplitudes of a sweep (each is one simulation of ``t_final`` seconds).
+MAX_AMPLITUDES = 1000
+#: Largest |amplitude| [N] (as rda.simulate's bound on commands).
+MAX_AMPLITUDE = 1e9
 
 
 @dataclass(frozen=True)
@@ -37,7 +43,8 @@ def input_sweep(vehicle, amplitudes=None, thrusters=(0, 1), t_final=60.0, patter
     ----------
     vehicle : MatrixVehicle
     amplitudes : array_like, optional
-        Default 5, 10, ..., 70 N (the toolbox's sweep).
+        Default 5, 10, ..., 70 N (the toolbox's sweep); 1 .. :data:`MAX_AMPLITUDES`
+        finite numbers.
     thrusters : (int, int)
         Indices of the two thrusters (RRC ROV II: the horizontal pair).
     pattern : (float, float)
@@ -45,10 +52,24 @@ def input_sweep(vehicle, amplitudes=None, thrusters=(0, 1), t_final=60.0, patter
     **sim_options
         Passed to :func:`rda_core.simulate` (method, rtol, actuators, ...).
     """
+    if not hasattr(vehicle, "input_names") or not hasattr(vehicle, "state_names"):
+        raise ConfigurationError(f"vehicle must be a vehicle (rda.vehicles.load), got {type(vehicle).__name__}")
     n = len(vehicle.input_names)
-    if len(thrusters) != 2 or not all(0 <= k < n for k in thrusters):
-        raise ConfigurationError(f"thrusters must be two indices in 0..{n - 1}, got {thrusters}")
-    amplitudes = np.arange(5.0, 75.0, 5.0) if amplitudes is None else np.asarray(amplitudes, dtype=float)
+    if isinstance(thrusters, str) or not isinstance(thrusters, (list, tuple, np.ndarray)) or len(thrusters) != 2:
+        raise ConfigurationError(f"thrusters must be two indices in 0..{n - 1}, got {thrusters!r:.40}")
+    thrusters = tuple(Arg.count(f"thrusters[{i}]", k, 0, n - 1) for i, k in enumerate(thrusters))
+    if thrusters[0] == thrusters[1]:
+        raise ConfigurationError(f"thrusters must be two different indices, got {thrusters}")
+    if isinstance(pattern, str) or not isinstance(pattern, (list, tuple, np.ndarray)) or len(pattern) != 2:
+        raise ConfigurationError(f"pattern must be two signs (or factors), e.g. (1.0, -1.0), got {pattern!r:.40}")
+    pattern = tuple(Arg.real(f"pattern[{i}]", p, low=-1e3, high=1e3) for i, p in enumerate(pattern))
+    if amplitudes is None:
+        amplitudes = np.arange(5.0, 75.0, 5.0)
+    else:
+        amplitudes = Arg.array("amplitudes", amplitudes, bound=MAX_AMPLITUDE, unit="N")
+        if amplitudes.ndim != 1 or not 1 <= amplitudes.size <= MAX_AMPLITUDES:
+            raise ConfigurationError(f"amplitudes must be a 1-D list of 1 to {MAX_AMPLITUDES} thrusts [N], got "
+                                     f"shape {amplitudes.shape}")
     results = []
     for a in amplitudes:
         cmd = np.zeros(n)

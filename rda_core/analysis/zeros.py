@@ -5,9 +5,11 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from rda_core import arguments as Arg
 from rda_core.analysis._common import as_statespace
-from rda_core.analysis.rank import normal_rank, reduced_system
+from rda_core.analysis.rank import NormalRank, normal_rank, reduced_system
 from rda_core.analysis.structure import STAIRCASE_TOL
+from rda_core.errors import ConfigurationError
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,7 @@ def transmission_zeros(system, tol=STAIRCASE_TOL, nrank=None):
     tol : float
         Relative rank tolerance of the minimal realisation (the staircase
         tolerance of :mod:`rda_core.analysis.structure`, so the minimal order
-        agrees with the controllable/observable ranks).
+        agrees with the controllable/observable ranks); 0 <= tol < 1.
     nrank : NormalRank, optional
         Normal rank of G(s) (computed if omitted).
 
@@ -72,7 +74,13 @@ def transmission_zeros(system, tol=STAIRCASE_TOL, nrank=None):
     Zeros
     """
     full_sys = as_statespace(system)
-    nrank = normal_rank(full_sys) if nrank is None else nrank
+    tol = Arg.tolerance("tol", tol)
+    if nrank is None:
+        nrank = normal_rank(full_sys)
+    elif not isinstance(nrank, NormalRank) or (nrank.n_inputs, nrank.n_outputs) != (full_sys.ninputs,
+                                                                                    full_sys.noutputs):
+        raise ConfigurationError(f"nrank must be the NormalRank of this system (rda.analysis.normal_rank(system)), "
+                                 f"got {type(nrank).__name__}")
     minimal_order = int(ct.minreal(full_sys, tol=tol, verbose=False).nstates) if full_sys.nstates else 0
     sys, note = full_sys, ""
     if not nrank.full:

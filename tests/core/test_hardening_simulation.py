@@ -1,9 +1,7 @@
 """Issue 13.5 for simulation, linearisation and analysis arguments: every bad argument gives an
 RDAError naming the argument and the reason within a second.
 
-The cases marked ``xfail`` reach code that the core redesign (numba kernel) is rewriting
-(simulation.py, linear.py, analysis/*); they document what that redesign must fix and start
-passing when it does (strict=False).
+A case still marked ``xfail`` names what is left to fix in its reason (strict=False).
 """
 
 import math
@@ -18,7 +16,9 @@ from hypothesis import strategies as st
 import rda_core as rda
 from rda_core.errors import RDAError
 
-AWAITING = pytest.mark.xfail(reason="awaiting core redesign", strict=False)
+#: simulate(max_step=1e-300) integrates 1e300 steps: simulation.py bounds dt (MAX_STEPS) but not max_step
+MAX_STEP_HANGS = pytest.mark.xfail(reason="simulation.py: a tiny max_step (1e-300) runs until cut off; it needs "
+                                          "a lower bound like dt's t_final / MAX_STEPS", strict=False)
 NAN = float("nan")
 
 
@@ -78,7 +78,7 @@ SIM_OK = [      # already refused by name
     ("current", dict(current=0.5)), ("actuators", dict(actuators="foo")),
 ]
 
-SIM_AWAITING = [  # reach the engine or scipy unchecked (the lead's list in the issue notes)
+SIM_MORE = [  # reached the engine or scipy unchecked before the redesign (the lead's list in the issue notes)
     ("atol", dict(atol=-1.0)),                     # scipy ValueError
     ("atol", dict(atol=NAN)),                      # hangs
     ("atol", dict(atol="1e-6")),                   # hangs
@@ -87,8 +87,7 @@ SIM_AWAITING = [  # reach the engine or scipy unchecked (the lead's list in the 
     ("max_step", dict(max_step=NAN)),              # accepted
     ("n_points", dict(n_points=0)),                # AttributeError
     ("n_points", dict(n_points=-5)),               # numpy ValueError
-    pytest.param("n_points", dict(n_points=10**9),  # runs for minutes in C code: not run here
-                 marks=pytest.mark.xfail(run=False, reason="awaiting core redesign: n_points=1e9 runs for minutes")),
+    ("n_points", dict(n_points=10**9),),           # ran for minutes in C code
     ("n_points", dict(n_points=2.5)),              # accepted
     ("n_points", dict(n_points=True)),             # accepted
     ("t_final", dict(t_final=1e-300)),             # hangs
@@ -106,6 +105,7 @@ SIM_AWAITING = [  # reach the engine or scipy unchecked (the lead's list in the 
     ("t_eval", dict(t_eval=[0.0, NAN])),           # accepted
     ("progress", dict(progress=5)),                # TypeError
     ("cancel", dict(cancel=5)),                    # AttributeError
+    pytest.param("max_step", dict(max_step=1e-300), marks=MAX_STEP_HANGS),   # hangs
 ]
 
 
@@ -122,18 +122,13 @@ def test_simulate_refuses_bad_arguments_by_name(rov, name, kwargs):
     _assert_named_error(_run(rov, kwargs), name)
 
 
-def _awaiting(cases):
-    """Mark each case xfail (awaiting the redesign) unless it carries its own mark."""
-    return [c if hasattr(c, "marks") else pytest.param(*c, marks=AWAITING) for c in cases]
-
-
 def _sim_id(case):
     name, kwargs = case.values if hasattr(case, "values") else case
     return f"{name}={list(kwargs.values())[-1]!r}"[:40]
 
 
-@pytest.mark.parametrize("name, kwargs", _awaiting(SIM_AWAITING), ids=[_sim_id(c) for c in SIM_AWAITING])
-def test_simulate_bad_arguments_awaiting_redesign(rov, name, kwargs):
+@pytest.mark.parametrize("name, kwargs", SIM_MORE, ids=[_sim_id(c) for c in SIM_MORE])
+def test_simulate_refuses_more_bad_arguments_by_name(rov, name, kwargs):
     _assert_named_error(_run(rov, kwargs), name)
 
 
@@ -149,7 +144,7 @@ _ARGS = {
 }
 
 
-@AWAITING
+@MAX_STEP_HANGS
 @settings(max_examples=25, deadline=None, phases=[Phase.explicit, Phase.generate],
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(sorted(_ARGS)).flatmap(lambda k: st.tuples(st.just(k), _ARGS[k])))
@@ -176,7 +171,7 @@ def test_linearize_wrong_x0_and_outputs_are_named(rov, lin):
     _assert_named_error(lambda: rda.linearize(rov, outputs=["foo"]), "outputs")
 
 
-@pytest.mark.parametrize("kwargs, name", _awaiting([
+@pytest.mark.parametrize("kwargs, name", [
     (dict(u0=[0.0] * 3), "u0"),                    # numpy broadcast ValueError
     (dict(x0=[NAN] * 12), "x0"),                   # accepted: NaN Jacobians
     (dict(u0=[NAN] * 4), "u0"),                    # accepted
@@ -184,21 +179,34 @@ def test_linearize_wrong_x0_and_outputs_are_named(rov, lin):
     (dict(trim={"u": NAN}), "trim"),               # scipy ValueError
     (dict(trim={"u": 1e300}), "trim"),             # scipy ValueError
     (dict(trim={"u": "1"}), "number"),             # string accepted as a speed
-]))
-def test_linearize_bad_arguments_awaiting_redesign(rov, lin, kwargs, name):
+    (dict(trim={"u": True}), "number"),
+    (dict(trim=5), "trim"),
+    (dict(trim={"foo": 1.0}), "trim"),
+    (dict(x0=[0.0] * 11 + [True]), "x0"),          # a boolean among numbers
+    (dict(x0=["0"] * 12), "x0"),
+    (dict(u0=["1"] * 4), "u0"),
+    (dict(outputs="x"), "outputs"),                # a string is not a list of names
+    (dict(outputs=[1]), "outputs"),
+    (dict(inputs=[]), "inputs"),
+])
+def test_linearize_refuses_bad_arguments_by_name(rov, lin, kwargs, name):
     _assert_named_error(lambda: rda.linearize(rov, **kwargs), name)
 
 
-@pytest.mark.parametrize("call, name", _awaiting([
+@pytest.mark.parametrize("call, name", [
     (lambda a, s, r: a.singular_values(s, omega=[NAN]), "omega"),          # LinAlgError
     (lambda a, s, r: a.singular_values(s, omega=[1.0, NAN]), "omega"),     # LinAlgError
     (lambda a, s, r: a.singular_values(s, omega=[-1.0]), "omega"),         # accepted
     (lambda a, s, r: a.singular_values(s, omega=["1"]), "omega"),          # string accepted
     (lambda a, s, r: a.singular_values(s, omega=[True]), "omega"),         # boolean accepted
     (lambda a, s, r: a.singular_values(s, omega=[]), "omega"),             # accepted
-    pytest.param(lambda a, s, r: a.singular_values(s, omega=np.linspace(0.1, 10, 10**7)), "omega",
-                 marks=pytest.mark.xfail(run=False, reason="awaiting core redesign: 1e7 frequencies run for "
-                                                           "minutes")),
+    (lambda a, s, r: a.singular_values(s, omega=np.linspace(0.1, 10, 10**7)), "omega"),  # ran for minutes
+    (lambda a, s, r: a.singular_values(s, omega=[1.0, 0.5]), "omega"),     # not increasing
+    (lambda a, s, r: a.singular_values(s, omega=[1.0, True]), "omega"),    # a boolean among numbers
+    (lambda a, s, r: a.singular_values(s, omega=1.0), "omega"),            # not a grid
+    (lambda a, s, r: a.frequency_response(s, [NAN]), "omega"),
+    (lambda a, s, r: a.bandwidth(s, omega=[-1.0]), "omega"),
+    (lambda a, s, r: a.default_omega(s, n=0), "n"),
     (lambda a, s, r: a.condition_number(s, omega=[NAN]), "omega"),         # LinAlgError
     (lambda a, s, r: a.rga(s, omega=[NAN]), "omega"),                      # LinAlgError
     (lambda a, s, r: a.analyse(s, omega=[NAN]), "omega"),                  # LinAlgError
@@ -210,8 +218,21 @@ def test_linearize_bad_arguments_awaiting_redesign(rov, lin, kwargs, name):
     (lambda a, s, r: a.transmission_zeros(s, tol=-1.0), "tol"),            # accepted
     (lambda a, s, r: a.coupling_discs(r, speeds=[NAN] * 6), "speeds"),     # accepted
     (lambda a, s, r: a.coupling_discs(r, speeds=["1"] * 6), "speeds"),     # strings accepted
-]), ids=lambda v: "" if callable(v) else v)
-def test_analysis_bad_arguments_awaiting_redesign(rov, lin, call, name):
+    (lambda a, s, r: a.coupling_discs(r, speeds=[]), "speeds"),
+    (lambda a, s, r: a.coupling_discs(r, direction=[NAN] * 6), "direction"),
+    (lambda a, s, r: a.observability(s, tol=2.0), "tol"),
+    (lambda a, s, r: a.normal_rank(s, tol="1e-9"), "tol"),
+    (lambda a, s, r: a.minimal_order(s, tol=NAN), "tol"),
+    (lambda a, s, r: a.condition_number(s, nrank=5), "nrank"),
+    (lambda a, s, r: a.lqr_gain(s.A, s.B, np.eye(12), [["1"] * 4] * 4), "R"),
+    (lambda a, s, r: a.lqr_gain(s.A, s.B, np.eye(12), np.eye(4), bound=NAN), "bound"),
+    (lambda a, s, r: a.input_sweep(r, amplitudes=[NAN]), "amplitudes"),
+    (lambda a, s, r: a.input_sweep(r, thrusters=(0, True)), "thrusters"),
+    (lambda a, s, r: a.operating_points(r, "foo"), "kind"),
+    (lambda a, s, r: a.analyse(s, vehicle="rov"), "vehicle"),
+    (lambda a, s, r: a.analyse((s.A, s.B, s.C, [[NAN] * 4] * 4)), "D"),
+], ids=lambda v: "" if callable(v) else v)
+def test_analysis_refuses_bad_arguments_by_name(rov, lin, call, name):
     import rda_core.analysis as analysis
     _assert_named_error(lambda: call(analysis, lin.sys, rov), name)
 
@@ -222,6 +243,20 @@ def test_analysis_refuses_bad_order_and_kind(lin):
         _assert_named_error(lambda order=order: analysis.balanced_reduction(lin.sys, order), "order")
     _assert_named_error(lambda: analysis.bandwidth(lin.sys, kind="foo"), "kind")
     _assert_named_error(lambda: analysis.analyse(5), "StateSpace")
+    _assert_named_error(lambda: rda.linearize(5), "model")
+    _assert_named_error(lambda: rda.find_trim(rda.vehicles.load("rrc_rov2"), {"u": NAN}), "velocity")
+    _assert_named_error(lambda: rda.find_trim(rda.vehicles.load("rrc_rov2"), {}, free_states=["foo"]),
+                        "free_states")
+
+
+def test_zero_frequency_and_the_frequency_limit_are_valid(lin):
+    import rda_core.analysis as analysis
+    from rda_core.arguments import MAX_FREQUENCIES
+    assert analysis.singular_values(lin.sys, [1.0]).sigma.shape[0] == 1
+    assert analysis.singular_values(lin.sys, np.logspace(-2, 2, 1000)).sigma.shape[0] == 1000
+    assert MAX_FREQUENCIES == 100_000
+    exc, _ = _within(1.0, lambda: analysis.singular_values(lin.sys, np.linspace(0.1, 10, MAX_FREQUENCIES + 1)))
+    assert isinstance(exc, RDAError) and "100,000" in str(exc)
 
 
 def test_pitch_at_90_degrees_is_a_simulation_error(rov):
