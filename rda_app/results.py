@@ -75,6 +75,17 @@ def plant_units(plant):
     return {n: DISPLAY_UNITS.get(u, u) for n, u in pairs}
 
 
+_RIGID_BODY = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")
+
+
+def _by_unit(title, sigs):
+    """One group per unit (fin angles in deg and propeller speed in rpm get their own axes)."""
+    units = list(dict.fromkeys(s.unit for s in sigs))
+    if len(units) <= 1:
+        return [Group(title, sigs)] if sigs else []
+    return [Group(f"{title} [{u}]", tuple(s for s in sigs if s.unit == u)) for u in units]
+
+
 def plot_groups(plant, units):
     """The figures for a plant's signals.
 
@@ -95,13 +106,15 @@ def plot_groups(plant, units):
 
     groups = [
         Group("Position", signals(("x", "y", "z")) + signals(("x_d", "y_d", "z_d"), dashed=True)),
-        Group("Attitude", signals(("phi", "theta", "psi")) + signals(("psi_d",), dashed=True)),
+        Group("Attitude", signals(("phi", "theta", "psi")) + signals(("phi_d", "theta_d", "psi_d"), dashed=True)),
         Group("Linear velocity", signals(("u", "v", "w"))),
         Group("Angular velocity", signals(("p", "q", "r"))),
-        Group("Commands", signals(tuple(plant.command_source.input_names))),
     ]
+    groups += _by_unit("Commands", signals(tuple(plant.command_source.input_names)))
+    extra = tuple(n for n in plant.vehicle.state_names if n not in _RIGID_BODY)
+    groups += _by_unit("Actuator states", signals(extra))
     if plant.actuators is not None:
-        groups.append(Group("Actuator outputs (thruster forces)", signals(tuple(plant.actuators.output_names))))
+        groups += _by_unit("Actuator outputs (thruster forces)", signals(tuple(plant.actuators.output_names)))
     if "x" in units and "y" in units:
         groups.append(Group("Trajectory x-y (top view)", signals(("x", "y")), "xy"))
     if "x" in units and "z" in units:

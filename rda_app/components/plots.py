@@ -23,6 +23,15 @@ from rda_app.document import with_document_lock
 from rda_app.results import plot_data  # noqa: F401 - re-exported for callers
 
 SOURCE_NAME = "rda-results"
+#: smallest y span a plot autoscales to, per display unit: a near-constant signal
+#: (a DOF at rest, 1e-12 of numerical noise) is drawn flat, not blown up to its noise
+MIN_SPAN = {"m": 0.02, "m/s": 0.01, "deg": 0.2, "deg/s": 0.2, "N": 0.1, "N m": 0.1, "rpm": 10.0, "-": 0.01}
+DEFAULT_MIN_SPAN = 0.01
+
+
+def min_span(units):
+    """The minimum y span of a figure whose signals have ``units``."""
+    return max(MIN_SPAN.get(u, DEFAULT_MIN_SPAN) for u in units) if units else DEFAULT_MIN_SPAN
 
 
 def _time_figure(group, source, x_range):
@@ -30,6 +39,7 @@ def _time_figure(group, source, x_range):
     fig = figure(title=group.title, height=240, sizing_mode="stretch_width", x_axis_label="t [s]",
                  y_axis_label=", ".join(sorted({f"[{s.unit}]" for s in group.signals})),
                  tools="pan,wheel_zoom,box_zoom,reset,save", **kwargs)
+    fig.y_range.min_interval = min_span({s.unit for s in group.signals})
     for i, sig in enumerate(group.signals):
         r = fig.line("t", sig.key, source=source, color=Category10_10[i % 10], line_width=2,
                      line_dash="dashed" if sig.dashed else "solid", legend_label=sig.key, name=sig.key)

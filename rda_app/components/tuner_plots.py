@@ -6,6 +6,8 @@ Sources (found by name in the browser tests): ``"rda-tuner-response"``
 ``"rda-tuner-envelope"`` and ``"rda-tuner-worst"``.
 """
 
+import math
+
 import panel as pn
 from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.plotting import figure
@@ -14,6 +16,8 @@ from rda_app.components.tuner_model import DOFS
 
 RESPONSE, PINNED, ENVELOPE, WORST = "rda-tuner-response", "rda-tuner-pinned", "rda-tuner-envelope", "rda-tuner-worst"
 LABELS = {"x": "x [m]", "y": "y [m]", "z": "z [m] (down)", "psi": "psi [deg]"}
+#: smallest y span per DOF (a DOF at rest is drawn flat, not blown up to 1e-12 of noise)
+MIN_SPAN = {"x": 0.02, "y": 0.02, "z": 0.02, "psi": 0.2}
 
 
 def _empty(keys):
@@ -22,24 +26,46 @@ def _empty(keys):
 
 def _fig(dof, x_range=None):
     kw = {"x_range": x_range} if x_range is not None else {}
-    return figure(title=LABELS[dof], height=210, sizing_mode="stretch_width", x_axis_label="t [s]",
-                  y_axis_label=LABELS[dof], tools="pan,wheel_zoom,box_zoom,reset,save", **kw)
+    fig = figure(title=LABELS[dof], height=230, sizing_mode="stretch_width", x_axis_label="t [s]",
+                 y_axis_label=LABELS[dof], tools="pan,wheel_zoom,box_zoom,reset,save", min_width=260, **kw)
+    fig.y_range.min_interval = MIN_SPAN[dof]
+    for axis in fig.axis:
+        axis.major_label_text_font_size = "9pt"
+        axis.axis_label_text_font_size = "9pt"
+    return fig
 
 
 def _legend(fig):
-    """Legend beside the plot (it would hide the curves inside); click an entry to hide a curve."""
+    """Legend above the plot, in one row (inside it would hide the curves, beside it would narrow
+    the plot until its ticks are unreadable); click an entry to hide a curve."""
     if fig.legend:
         legend = fig.legend[0]
         legend.click_policy = "hide"
         legend.label_text_font_size = "8pt"
-        legend.spacing = 0
-        fig.add_layout(legend, "right")
+        legend.orientation = "horizontal"
+        legend.spacing = 4
+        legend.padding = 2
+        legend.margin = 0
+        fig.add_layout(legend, "above")
 
 
 def _grid(figures):
-    """Two columns of figures (the four DOF plots)."""
-    return pn.GridBox(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in figures],
-                      ncols=2, sizing_mode="stretch_width")
+    """Two columns of figures (the four DOF plots); ``panes`` in DOF order."""
+    panes = [pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in figures]
+    return pn.GridBox(*panes, ncols=2, sizing_mode="stretch_width"), panes
+
+
+def _has_data(values):
+    return any(not math.isnan(float(v)) for v in values)
+
+
+def _show_dofs(panes, data, key):
+    """Only the figures of DOFs the run has (the DSRV has no x, y, psi to track)."""
+    for d, pane in zip(DOFS, panes):
+        col = data.get(key.format(d=d), ())
+        on = len(col) == 0 or _has_data(col)
+        if pane.visible != on:
+            pane.visible = on
 
 
 class ResponsePlots(pn.viewable.Viewer):
@@ -64,10 +90,11 @@ class ResponsePlots(pn.viewable.Viewer):
                                                                            (d, f"@{{{d}}}{{0.0000}}")]))
             _legend(fig)
             self.figures.append(fig)
-        self.layout = _grid(self.figures)
+        self.layout, self.panes = _grid(self.figures)
 
     def show(self, data):
         self.source.data = dict(data)
+        _show_dofs(self.panes, data, "{d}")
 
     def pin(self):
         """Keep a copy of the shown response (dashed)."""
@@ -100,10 +127,11 @@ class EnvelopePlots(pn.viewable.Viewer):
                      legend_label="worst case")
             _legend(fig)
             self.figures.append(fig)
-        self.layout = _grid(self.figures)
+        self.layout, self.panes = _grid(self.figures)
 
     def show(self, data):
         self.source.data = dict(data)
+        _show_dofs(self.panes, data, "{d}_nom")
 
     def show_worst(self, data):
         self.worst.data = dict(data)

@@ -159,7 +159,8 @@ def test_every_library_vehicle_runs_60_s(page, name, run):
     plant = rda.build_plant(vehicle)
     assert page.open_loop.input_names == tuple(plant.input_names)
     labels = [r.label.object for r in page.open_loop.rows]
-    assert all(f"[{u}]" in lab for lab, u in zip(labels, plant.input_units))
+    shown = {"rad": "deg", "rad/s": "deg/s"}
+    assert all(f"[{shown.get(u, u)}]" in lab for lab, u in zip(labels, plant.input_units))
     sc = rda.vehicles.default_scenario(vehicle)
     assert [s.value for s in page.open_loop.specs()] == sc["inputs"].tolist()
     assert page.solver.duration.value == sc["t_final"] == 60.0
@@ -237,3 +238,25 @@ def test_vehicle_change_clears_note_and_errors(page, run):
     assert page.note.visible and page.alert.visible
     page.picker.choose("bluerov2_heavy")
     assert not page.note.visible and not page.alert.visible
+
+
+def test_nps_auv_fins_in_degrees_rpm_own_axis(page, run):
+    """Fin angles are entered and plotted in degrees (exactly radians for the core); rpm has its own plot."""
+    import math
+    page.picker.choose("nps_auv")
+    rows = {r.input_name: r for r in page.open_loop.rows}
+    rudder = rows["delta_r_c"]
+    assert rudder.unit == "deg" and "[deg]" in rudder.label.object and "Value [deg]" == rudder.value.label
+    rudder.value.value = 5.0
+    spec = page.open_loop.specs()
+    assert spec[0].value == math.radians(5.0)
+    sc = rda.vehicles.default_scenario(page.picker.vehicle)
+    assert spec[4].value == sc["inputs"][4]                      # rpm unchanged
+    page.solver.set(20.0, rda.DEFAULT_METHOD, 1e-3)
+    run(page)
+    assert not page.alert.visible, page.alert.object
+    groups = {g.title: {s.unit for s in g.signals} for g in page.plots.groups}
+    assert groups["Commands [deg]"] == {"deg"} and groups["Commands [rpm]"] == {"rpm"}
+    inputs = [math.radians(5.0)] + list(sc["inputs"][1:])
+    res = rda.simulate(page.picker.vehicle, 20.0, x0=sc["x0"], inputs=inputs, rtol=1e-3)
+    assert_displayed(page, res)
