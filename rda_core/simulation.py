@@ -17,7 +17,6 @@ import time
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from rda_core import arguments as A
 from rda_core.errors import (ConfigurationError, SimulationCancelled, SimulationError, SingularityError,
@@ -127,7 +126,7 @@ def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
 
 
 def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=None,
-             actuators="default", current=None, disturbance=None, thruster_controller=None,
+             actuators="default", current=None, disturbance=None, thrusters=None, thruster_controller=None,
              method=DEFAULT_METHOD, rtol=1e-3, atol=None,
              max_step=math.inf, t_eval=None, n_points=None, dt=0.005, progress=None, cancel=None):
     """Simulate a model, open loop or closed loop.
@@ -156,8 +155,9 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         External body-frame force ``disturbance(t, eta, nu) -> (6,)`` [N, N m]
         added to the thrusters' tau, e.g. a fitted tether force
         (``rda.design.FittedTetherForce(...).disturbance``).  Matrix vehicles.
-    thruster_controller : drive block, optional
-        See :func:`build_plant`.
+    thrusters, thruster_controller : blocks, optional
+        A thruster model (another name for ``actuators``) and a thruster
+        controller between the controller and it; see :func:`build_plant`.
     method : str
         One of :data:`METHODS`; default :data:`DEFAULT_METHOD`.
     rtol : float
@@ -194,6 +194,9 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         raise ConfigurationError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
     rtol = A.real("rtol", rtol, low=MIN_RTOL, high=MAX_RTOL)
     max_step = A.real("max_step", max_step, low=0.0, low_open=True, allow_inf=True, unit="s")
+    if t_final / max_step > MAX_STEPS:
+        raise ConfigurationError(f"max_step = {max_step:g} s needs more than {MAX_STEPS:g} steps over {t_final:g} s: "
+                                 f"choose max_step >= {t_final / MAX_STEPS:.3g} s")
     progress = A.callback("progress", progress)
     cancel = A.callback("cancel", cancel, "is_set")
     if method == "RK4":
@@ -201,7 +204,8 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         if t_final / dt > MAX_STEPS:
             raise ConfigurationError(f"dt = {dt:g} s needs {t_final / dt:.3g} RK4 steps over {t_final:g} s; "
                                      f"RDA takes at most {MAX_STEPS:g}: choose dt >= {t_final / MAX_STEPS:.3g} s")
-    plant = build_plant(model, controller, actuators, current, disturbance, thruster_controller=thruster_controller)
+    plant = build_plant(model, controller, actuators, current, disturbance, thrusters=thrusters,
+                        thruster_controller=thruster_controller)
     names = plant.state_names
     y0 = _initial_state(plant, x0)
     u_of, _ = _input_function(plant, inputs, setpoint, t_final, disturbance)
@@ -236,6 +240,7 @@ def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=
         if method == "RK4":
             t_out, X, nfev, message = _rk4(fun, y0, t_eval, dt)
         else:
+            from scipy.integrate import solve_ivp  # deferred: scipy.integrate costs ~0.2 s to import
             sol = solve_ivp(fun, (0.0, float(t_final)), y0, method=method, t_eval=t_eval,
                             rtol=rtol, atol=atol, max_step=max_step)
             if sol.status < 0:
@@ -413,6 +418,10 @@ class SimulationResult:
         else:
             cols += [(n, u, self.commands[:, i]) for i, (n, u) in
                      enumerate(zip(src.input_names, src.input_units))]
+        drive = self.plant.drive
+        if drive is not None:
+            out = self._outputs["drive"]
+            cols += [(n, u, out[:, i]) for i, (n, u) in enumerate(zip(drive.output_names, drive.output_units))]
         if self.plant.actuators is not None:
             veh = self.plant.vehicle
             cols += [(f"in_{n}" if n in self._index else n, u, self.forces[:, i])

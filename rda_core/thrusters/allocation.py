@@ -19,7 +19,6 @@ Methods (NOTES.md section 5):
 """
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from rda_core.errors import ConfigurationError
 from rda_core.vehicles.schema import DOF_NAMES
@@ -82,6 +81,7 @@ class Allocator:
         tau_d = np.asarray(tau_d, dtype=float)
         if self.matrix is not None:
             return self.matrix @ tau_d
+        from scipy.optimize import lsq_linear  # deferred: scipy.optimize costs ~0.3 s to import
         res = lsq_linear(self.T, tau_d, bounds=(self.limits[:, 0], self.limits[:, 1]))
         return res.x
 

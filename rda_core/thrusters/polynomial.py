@@ -26,7 +26,6 @@ The block follows the actuator protocol of :mod:`rda_core.model` (like
 
 import numpy as np
 from numpy.polynomial import Polynomial
-from scipy.optimize import brentq
 
 from rda_core.errors import ConfigurationError
 from rda_core.names import short_names
@@ -152,6 +151,7 @@ class PolynomialThrusters:
             f = min(max(f, f_lo), f_hi)
             g = lambda v, f=f: float(self.curve(v)) - f  # noqa: E731
             exact = [v for v in (0.0, lo, hi) if lo <= v <= hi and g(v) == 0.0]
+            from scipy.optimize import brentq  # deferred: scipy.optimize costs ~0.3 s to import
             out[i] = exact[0] if exact else brentq(g, lo, hi, xtol=1e-14)
         return out
 
