@@ -28,6 +28,7 @@ __version__ = "0.1.0"
 #: attribute -> (module, name in it or None for the module itself), loaded on first access
 _LAZY = {
     "analysis": ("rda_core.analysis", None),
+    "identification": ("rda_core.identification", None),
     "design": ("rda_core.design", None),
     "tuning": ("rda_core.tuning", None),
     "robustness": ("rda_core.robustness", None),
