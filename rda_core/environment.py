@@ -1,4 +1,4 @@
-"""Ocean current (NOTES.md section 9): constant in NED."""
+"""Ocean current (Fossen 2021, section 10.3): constant and irrotational in NED."""
 
 import math
 import numbers

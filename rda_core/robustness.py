@@ -9,7 +9,7 @@ Uncertainty model (``bounds``; each value a relative half-width, or
           absolute net-buoyancy offset [N] (W - B changes by it)
     "C"   the paper's state-dependent bound (a, b): an unmodelled Coriolis /
           damping force with |Delta_i| <= a ||L|| + b, L = [eta - eta_d, eta']
-          (NOTES and the paper, section 3).  We read it as a generalised force
+          (the RDA paper, section 3).  We read it as a generalised force
           per DOF [N, N m] with that magnitude: Delta = s (a ||L|| + b), s a
           constant per sample, uniform in [-1, 1]^6 (Monte Carlo) or a corner
           (+-1, worst case); it enters eq. (1) as ``M nu' = tau - ... - Delta``.

@@ -1,4 +1,4 @@
-"""Nonlinear (Lyapunov-based) PID with restoring-force compensation (NOTES.md section 5).
+"""Nonlinear (Lyapunov-based) PID with restoring-force compensation (Fossen 2021, section 12.2).
 
 Control law (Fossen 2021, section 12.2; eta~ = eta - eta_d, angles wrapped; its one
 definition is :func:`rda_core.laws.nonlinear_pid.nonlinear_pid`)::

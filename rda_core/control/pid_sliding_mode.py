@@ -1,6 +1,6 @@
 """Nonlinear PID sliding-mode controller: the sliding law with an integral surface.
 
-Sliding variable (NOTES.md section 5; eta~ = eta - eta_d, angles wrapped)::
+Sliding variable (Fossen 2021, section 12.3; eta~ = eta - eta_d, angles wrapped)::
 
     s  = eta~' + 2 Lambda eta~ + Lambda^2 z,      z' = eta~ - delta / (k_z T_aw)
 

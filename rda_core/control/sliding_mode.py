@@ -1,4 +1,4 @@
-"""Hybrid passivity-based / sliding-mode controller (Slotine & Li; NOTES.md section 5).
+"""Hybrid passivity-based / sliding-mode controller (Slotine & Li 1991; Fossen 2021, section 12.3).
 
 Control law (its one definition is :func:`rda_core.laws.sliding_mode.sliding_mode`), for a
 constant (or slowly varying) set point eta_d, eta~ = eta - eta_d (angles wrapped)::

@@ -35,7 +35,7 @@ The RRC ROV II toolbox omitted the length factor in sway and heave
 integral gives 92.68 kg), used ``sum rho pi R^2 L^3/12`` for pitch and yaw
 (6.237 kg m^2), ``sum pi rho R^5 / 48`` for roll (an approximation of its
 own: a circle has no roll added mass about its axis) and a fixed surge value
-(0.6 kg).  It is kept only to reproduce the paper (NOTES.md section 2).
+(0.6 kg).  It is kept only to reproduce the paper (Chin et al. 2006).
 """
 
 import numpy as np

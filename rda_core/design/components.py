@@ -2,7 +2,7 @@
 
 A design is a list of :class:`Component` objects, each immutable and validated
 on construction.  Sizes are in metres, masses in kg, densities in kg/m^3,
-positions in the body frame (x forward, y starboard, z down; NOTES.md section 9).
+positions in the body frame (x forward, y starboard, z down, SNAME 1950).
 
 Shapes and their ``size``:
 
@@ -113,7 +113,7 @@ class Component:
         Drag coefficient along a cylinder's axis, on its end area (default 0.9).
     inertia : tuple of 6 float or None
         CAD only: (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) [kg m^2] about the entry's own
-        CG, products as the integrals ``int(x y dm)`` (NOTES.md section 9).
+        CG, products as the integrals ``int(x y dm)`` (as the RDA paper prints them).
     volume : float
         CAD only: displaced volume [m^3] (default 0).
     cb : array_like (3,) or None

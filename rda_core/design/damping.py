@@ -17,7 +17,7 @@ Scaling from a reference vehicle (the original toolbox)
 vehicles along x, y, z for surge, sway and heave; roll uses the x ratio, pitch
 the y ratio and yaw the z ratio (the toolbox's half lengths have the same
 ratios).  With the Oxford ROV as reference this gives the RRC ROV II values
-[-423.8, -747.8, -735.0, -99.7, -126.8, -62.3] (NOTES.md section 2).
+[-423.8, -747.8, -735.0, -99.7, -126.8, -62.3] (the RDA toolbox's scaling from the Oxford ROV; the paper prints them truncated).
 
 Linear damping
 --------------
@@ -37,7 +37,7 @@ from rda_core.errors import DesignError
 #: default drag coefficients (cross-flow; a cylinder's axial value on its end area)
 DEFAULT_CD = MappingProxyType({"cylinder": 1.2, "box": 1.05, "sphere": 0.5})
 DEFAULT_CD_AXIAL = 0.9
-#: the Oxford ROV reference of the original toolbox (NOTES.md section 2)
+#: the Oxford ROV reference of the original toolbox (Chin et al. 2006)
 OXFORD_ROV = MappingProxyType({"mass": 102.0, "coefficients": (-340.0, -590.0, -590.0, -80.0, -100.0, -50.0),
                                "lengths": (0.975, 0.7, 0.57)})
 N_STRIPS = 40

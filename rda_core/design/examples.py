@@ -1,4 +1,4 @@
-"""Example designs: the RRC ROV II from its five cylinders (NOTES.md section 2).
+"""Example designs: the RRC ROV II from its five cylinders (Chin et al. 2006, the RDA toolbox's added-mass routine).
 
 The paper's added-mass routine used five slender cylinders along x, centred at
 x = 0 (one thruster, two barrels, two floats); its quadratic drag was scaled
@@ -22,7 +22,7 @@ RRC_BG = 0.048
 
 
 def rrc_rov2_cylinders():
-    """The five cylinders of the toolbox's added-mass routine (lengths, diameters from NOTES.md).
+    """The five cylinders of the toolbox's added-mass routine (lengths and diameters of the RDA toolbox's routine: one thruster, two barrels, two floats).
 
     Returns
     -------
@@ -64,7 +64,7 @@ def rrc_rov2_design(trim=True):
     design = Design(name="RRC ROV II (designer)", components=comps, water=RRC_RHO, damping_method="scaled",
                     scale_lengths=RRC_SCALE_LENGTHS, thrusters=_rrc_thrusters(),
                     description="RRC ROV II rebuilt in the vehicle designer from the toolbox's five-cylinder "
-                                "geometry (NOTES.md section 2); part masses and positions assumed.")
+                                "geometry (the RDA toolbox's added-mass routine); part masses and positions assumed.")
     if not trim:
         return design
     return trim_design(design, RRC_BG, (0.0, 0.0, -0.1), (0.0, 0.0, 0.2), float_footprint=(0.8, 0.3),

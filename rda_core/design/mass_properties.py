@@ -8,7 +8,7 @@ with the parallel-axis theorem (Steiner)::
 and the result is checked with :func:`rda_core.vehicles.schema.check_inertia`
 (symmetric, positive-definite, principal moments obeying the triangle
 inequalities).  Products of inertia are reported as the integrals
-``I_xy = int(x y dm)`` (the tensor holds ``-I_xy``; NOTES.md section 9).
+``I_xy = int(x y dm)`` (the tensor holds ``-I_xy``, as the RDA paper prints them).
 """
 
 from dataclasses import dataclass

@@ -1,4 +1,4 @@
-"""Tether forces: the elastic catenary as a boundary-value problem (NOTES.md section 2).
+"""Tether forces: the elastic catenary as a boundary-value problem (the RDA toolbox's tether model, Chin et al. 2006).
 
 Frame and unknowns
 ------------------

@@ -1,6 +1,6 @@
 """Thrust allocation: from a desired generalised force tau_d to thruster forces.
 
-Methods (NOTES.md section 5):
+Methods (Fossen 2021, section 11.2):
 
 ``"pinv"``
     Moore-Penrose pseudo-inverse of T (the original toolbox): f = T^+ tau_d,

@@ -2,7 +2,7 @@
 
 Source: A. J. Healey, "Dynamics of marine vehicles", course notes ME-4823,
 Naval Postgraduate School, 1992 (the DSRV diving model), as in Fossen's MSS
-``DSRV.m`` and NOTES.md section 3.
+``DSRV.m``.
 
 States ``[w, q, x, z, theta]`` (heave velocity [m/s], pitch rate [rad/s],
 NED position [m], pitch angle [rad]); with the optional stern-plane lag a
@@ -25,7 +25,7 @@ The equations are implemented once, in the law :func:`rda_core.laws.dsrv.dsrv`
 Modelling choices
 -----------------
 * The coefficients look nondimensional but are used directly on the
-  dimensional states (as MSS does; NOTES.md's spot value confirms it).
+  dimensional states (as MSS does).
 * The stern-plane command is saturated at the limit.  Without the lag
   (default) the saturated command is the fin angle.  With
   ``stern_plane_time_constant = T`` the fin angle is a state,
@@ -81,7 +81,7 @@ class DSRV:
                    "1992: DSRV diving model"),
         "table": "coefficients as listed in T. I. Fossen's MSS toolbox DSRV.m",
         "equations": "linear heave-pitch equations with M_theta = -0.156276/U^2; kinematics x', z', theta'",
-        "implementation": "RDA NOTES.md section 3",
+        "implementation": "T. I. Fossen, MSS toolbox DSRV.m",
     }
     #: the block law (one definition of the dynamics; parameters: :meth:`parameters`)
     law = "rda_core.laws.dsrv:dsrv"

@@ -4,7 +4,7 @@ Source: A. J. Healey and D. Lienard, "Multivariable sliding mode control for
 autonomous diving and steering of unmanned underwater vehicles", IEEE Journal
 of Oceanic Engineering 18(3), 1993, Table I (coefficients) and eqs. (1)-(6)
 (the six equations of motion), as restated in Fossen's MSS ``npsauv.m``
-(2024) and in NOTES.md section 3, which the law
+(2024), which the law
 :func:`rda_core.laws.nps_auv.nps_auv` implements term by term (its parameter
 vector, packed by :meth:`NPSAUV.parameters`, holds the coefficients, mass
 properties, actuator time constant and limits, and the current).
@@ -54,16 +54,16 @@ Modelling choices (every one the equations leave open)
   buoyancy) with the given I_x ... I_xz used directly (the tensor holds
   ``-I_xy`` off the diagonal), M_A from the primed acceleration derivatives
   ``M_A = -r_3 T A' T`` with ``T = diag(1, 1, 1, L, L, L)``.  The Coriolis
-  terms are the rigid-body terms written in the force expressions (NOTES
-  section 3); the model has no separate C_A (its velocity-product
+  terms are the rigid-body terms written in the force expressions (Healey & Lienard 1993,
+  eqs. 1-6); the model has no separate C_A (its velocity-product
   derivatives carry it).
 * Restoring forces: Fossen's g(eta) for W, B, r_G = (0, 0, 0.061) m,
   r_B = 0; W = B = 53.4 kN, so only the 61 mm metacentric height acts.
-* Ocean current (NOTES section 9): constant in NED; in the body frame
+* Ocean current (Fossen 2021, section 10.3): constant in NED; in the body frame
   ``nu_c = [R^T v_c, 0, 0, 0]``.  Every hydrodynamic and rigid-body term is
   evaluated at the relative velocity ``nu_r = nu - nu_c``, the equations give
   ``nu_r'``, and ``nu' = nu_r' + nu_c'`` with ``nu_c' = -omega x nu_c`` (for a
-  horizontal current seen level this is NOTES' ``[v_c r, -u_c r, 0, ...]``).
+  horizontal current seen level this is ``[v_c r, -u_c r, 0, ...]``).
   For a constant irrotational current this is exact (Fossen 2021, property
   10.1: the rigid-body terms are the same in nu and nu_r).  The kinematics use
   the absolute velocity nu.
@@ -172,7 +172,7 @@ class NPSAUV:
         "equations": ("eqs. (1)-(6): surge, sway, heave, roll, pitch, yaw equations of motion; "
                       "propulsion terms X_prop and eps; cross-flow drag integrals"),
         "implementation": ("as restated in T. I. Fossen, MSS toolbox npsauv.m (2024 version) and "
-                           "RDA NOTES.md section 3; cross-flow pitch moment derived from the strip force"),
+                           "Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control (2021); cross-flow pitch moment derived from the strip force"),
     }
     #: the block law (one definition of the dynamics; parameters: :meth:`parameters`)
     law = "rda_core.laws.nps_auv:nps_auv"

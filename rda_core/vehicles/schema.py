@@ -3,7 +3,7 @@
 A file is parsed with :mod:`tomllib` into a plain dict, checked key by key
 here, and turned into a :class:`VehicleParameters`.  Every error is a
 :class:`~rda_core.errors.VehicleFileError` naming the dotted key and the
-reason.  Conventions (NOTES.md section 9): SI units fixed per key, SNAME signs
+reason.  Conventions (SNAME 1950; Fossen 2021): SI units fixed per key, SNAME signs
 for hydrodynamic derivatives (negative for a stable, damped vehicle),
 products of inertia as the integrals ``I_xy = int(x y dm)`` (the tensor holds
 ``-I_xy`` off the diagonal).

@@ -108,7 +108,7 @@ def test_balanced_reduction_keeps_integrators_and_bounds_error():
 def test_dsrv_linearised_about_u0_matches_hand_calculation():
     dsrv = rda.vehicles.load("dsrv")
     lin = rda.linearize(dsrv, outputs=["theta"])
-    # by hand: E [w q theta]' = F [w q theta] + G delta with the NOTES coefficients
+    # by hand: E [w q theta]' = F [w q theta] + G delta with the Healey (1992) coefficients as in MSS DSRV.m
     m, Iy = 0.036391, 0.001925
     Zwd, Zqd, Mwd, Mqd = -0.031545, -0.000130, -0.000146, -0.001573
     Zw, Zq, Mw, Mq = -0.043938, -0.017455, 0.011175, -0.01131

@@ -1,7 +1,7 @@
 """The paper's PID example against an independent, plainly written computation.
 
 The reference right-hand side below is written from the paper's numbers and
-NOTES.md section 5 with numpy matrices only (no rda_core code): eq. (1) with
+the paper's PID (section 3.5, as RDA defines it) with numpy matrices only (no rda_core code): eq. (1) with
 diagonal M_A, C from the skew-symmetric parametrisation of M, diagonal linear +
 quadratic damping, eq. (11) restoring, eq. (2) thrusters behind the lag
 0.97/(0.02 s + 1), and the PID with derivative on the measurement and

@@ -1,6 +1,6 @@
 """The vehicle library: every built-in vehicle through the same model protocol.
 
-Spot values from NOTES.md section 3 and issue 4; default scenarios; provenance;
+Spot values of the published models (MSS DSRV.m, npsauv.m) and issue 4; default scenarios; provenance;
 load -> save -> load round trips of the matrix vehicles.
 """
 
@@ -153,7 +153,7 @@ def test_load_passes_options_to_python_vehicles():
 # ----------------------------------------------------------------------------- DSRV
 
 def test_dsrv_spot_value():
-    """NOTES.md section 3: x = 0, delta = 5 deg."""
+    """DSRV spot value (Fossen, MSS DSRV.m): x = 0, delta = 5 deg."""
     d = DSRV().derivative(0.0, np.zeros(5), [deg(5)])
     np.testing.assert_allclose(d, [0.0361891, -0.320764, 4.11, 0, 0], rtol=1e-6, atol=1e-12)
 
@@ -195,7 +195,7 @@ def nps():
 
 
 def test_nps_spot_value(nps):
-    """NOTES.md section 3: u = 2 m/s, n = 1000 rpm, all else 0.
+    """NPS AUV II spot value (Fossen, MSS npsauv.m): u = 2 m/s, n = 1000 rpm, all else 0.
 
     NOTES prints 6 significant figures (udot = -0.02228445 -> -0.0222845,
     qdot = 1.4887215e-4 -> 1.48872e-4), so 1e-6 relative is below the printed
