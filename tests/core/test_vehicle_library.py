@@ -197,7 +197,7 @@ def nps():
 def test_nps_spot_value(nps):
     """NPS AUV II spot value (Fossen, MSS npsauv.m): u = 2 m/s, n = 1000 rpm, all else 0.
 
-    NOTES prints 6 significant figures (udot = -0.02228445 -> -0.0222845,
+    The published spot values have 6 significant figures (udot = -0.02228445 -> -0.0222845,
     qdot = 1.4887215e-4 -> 1.48872e-4), so 1e-6 relative is below the printed
     precision: each is checked to half a unit of its last printed digit
     (2.2e-6 and 3.4e-6 relative).  The full-state test below has 10-digit
