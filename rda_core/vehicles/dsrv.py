@@ -97,11 +97,11 @@ class DSRV:
         if stern_plane_time_constant is not None and not (
                 isinstance(stern_plane_time_constant, (int, float))
                 and math.isfinite(stern_plane_time_constant) and stern_plane_time_constant > 0):
-            raise ValueError(f"stern_plane_time_constant must be None or > 0 s, got {stern_plane_time_constant!r}")
+            raise ConfigurationError(f"stern_plane_time_constant must be None or > 0 s, got {stern_plane_time_constant!r}")
         if not (math.isfinite(delta_max_deg) and delta_max_deg > 0):
-            raise ValueError(f"delta_max_deg must be > 0, got {delta_max_deg!r}")
+            raise ConfigurationError(f"delta_max_deg must be > 0, got {delta_max_deg!r}")
         if not (math.isfinite(U0) and U0 > 0):
-            raise ValueError(f"U0 must be > 0 m/s, got {U0!r}")
+            raise ConfigurationError(f"U0 must be > 0 m/s, got {U0!r}")
         self.time_constant = None if stern_plane_time_constant is None else float(stern_plane_time_constant)
         self.delta_max = math.radians(delta_max_deg)
         self.U0 = float(U0)
@@ -161,7 +161,7 @@ class DSRV:
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float).ravel()
         if x.shape != (n,) or u.shape != (1,):
-            raise ValueError(f"{self!r} takes {n} states and 1 command, got shapes {x.shape} and {u.shape}")
+            raise ConfigurationError(f"{self!r} takes {n} states and 1 command, got shapes {x.shape} and {u.shape}")
         dx = np.empty(n)
         law_function(self.law)(float(t), x, u, x, p, dx, _NO_OUTPUT)
         return dx

@@ -80,6 +80,7 @@ from types import MappingProxyType
 import numpy as np
 from scipy.optimize import brentq
 
+from rda_core.errors import ConfigurationError
 from rda_core.environment import Current
 from rda_core.names import STATE_NAMES as _NU_ETA_NAMES
 from rda_core.names import STATE_UNITS as _NU_ETA_UNITS
@@ -208,7 +209,7 @@ class NPSAUV:
                              ("fin_limit_deg", fin_limit_deg), ("rpm_limit", rpm_limit),
                              ("cruise_speed", cruise_speed)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{label} must be a positive number, got {value!r}")
+                raise ConfigurationError(f"{label} must be a positive number, got {value!r}")
         self.actuator_time_constant = float(actuator_time_constant)
         self.fin_limit = math.radians(fin_limit_deg)
         self.rpm_limit = float(rpm_limit)
@@ -320,7 +321,7 @@ class NPSAUV:
 
     def _parameters(self, current):
         if current is not None and not isinstance(current, Current):
-            raise TypeError(f"current must be an rda_core.Current, got {type(current).__name__}")
+            raise ConfigurationError(f"current must be an rda_core.Current, got {type(current).__name__}")
         key = (0.0, 0.0, 0.0) if current is None or current.is_zero else tuple(map(float, current.v_ned))
         p = self._params.get(key)
         if p is None:
@@ -349,7 +350,7 @@ class NPSAUV:
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float).ravel()
         if x.shape != (17,) or u.shape != (5,):
-            raise ValueError(f"NPS AUV II takes 17 states and 5 commands, got shapes {x.shape} and {u.shape}")
+            raise ConfigurationError(f"NPS AUV II takes 17 states and 5 commands, got shapes {x.shape} and {u.shape}")
         p = self._parameters(current)
         if cached:
             dx, y = np.empty((1, 17)), np.empty((1, 6))
@@ -398,7 +399,7 @@ class NPSAUV:
             return float(self._evaluate(0.0, x, zero_cmd, cached=True)[0][0])
 
         if not udot(0.0) < 0.0 < udot(self.rpm_limit):
-            raise ValueError(f"no propeller speed within +-{self.rpm_limit:g} rpm holds {speed:g} m/s "
+            raise ConfigurationError(f"no propeller speed within +-{self.rpm_limit:g} rpm holds {speed:g} m/s "
                              f"(the limit gives {self.rpm_limit * RPM_TO_RAD_S * 0.012:.4g} m/s)")
         return brentq(udot, 0.0, self.rpm_limit, xtol=1e-10, rtol=1e-14)
 

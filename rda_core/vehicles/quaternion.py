@@ -52,7 +52,7 @@ class QuaternionVehicle:
 
     def __init__(self, vehicle, gain=10.0):
         if not (isinstance(gain, (int, float)) and gain >= 0 and gain < float("inf")):
-            raise ValueError(f"gain must be a finite number >= 0, got {gain!r}")
+            raise ConfigurationError(f"gain must be a finite number >= 0, got {gain!r}")
         if getattr(vehicle, "law", None) != _MATRIX_LAW or not hasattr(vehicle, "parameters"):
             raise ConfigurationError(f"a quaternion attitude needs a 6-DOF matrix vehicle; "
                                      f"{getattr(vehicle, 'name', vehicle)!r} is not one")
@@ -128,10 +128,10 @@ class QuaternionVehicle:
         from rda_core.jit import law_function
         x = np.ascontiguousarray(x, dtype=float)
         if x.shape != (13,):
-            raise ValueError(f"a quaternion vehicle has 13 states, got shape {x.shape}")
+            raise ConfigurationError(f"a quaternion vehicle has 13 states, got shape {x.shape}")
         n2 = float(x[9:13] @ x[9:13])
         if not 0.0 < n2 < math.inf:
-            raise ValueError(f"quaternion {x[9:13]} cannot be normalised (norm {math.sqrt(n2)})")
+            raise ConfigurationError(f"quaternion {x[9:13]} cannot be normalised (norm {math.sqrt(n2)})")
         n = self.n_thrusters
         uu = np.zeros(n + 6)
         uu[:n] = np.asarray(u, dtype=float).ravel()
