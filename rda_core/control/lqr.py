@@ -54,14 +54,12 @@ FIN_VEHICLE_INTEGRAL_FACTOR = 100.0
 
 
 def _force_space_actuators(vehicle, cmap):
-    from rda_core.thrusters.lag import FirstOrderThrusters
-    from rda_core.thrusters.polynomial import PolynomialThrusters
+    """The vehicle's thruster dynamics with thrust demands [N] as commands (``force_space`` of the block)."""
     acts = vehicle.default_actuators()
-    if isinstance(acts, FirstOrderThrusters):
-        return FirstOrderThrusters(acts.names, acts.time_constant, 1.0, cmap.force_limits)
-    if isinstance(acts, PolynomialThrusters):
-        return PolynomialThrusters(acts.names, [0.0, 1.0], acts.num, acts.den, cmap.force_limits)
-    raise ConfigurationError(f"LQR: no force-space model of actuators {type(acts).__name__}")
+    if not hasattr(acts, "force_space"):
+        raise ConfigurationError(f"LQR: the actuators {type(acts).__name__} have no force-space model "
+                                 "(a force_space(limits) method)")
+    return acts.force_space(cmap.force_limits)
 
 
 def _riccati_gain(A, B_, Q, R, who):

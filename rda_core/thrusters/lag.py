@@ -52,6 +52,10 @@ class FirstOrderThrusters:
         p = vehicle.params
         return cls(p.thruster_names, p.time_constant, p.gain, vehicle.input_limits)
 
+    def force_space(self, limits):
+        """The same dynamics with unit gain and force limits [N]: commands are thrust demands."""
+        return FirstOrderThrusters(self.names, self.time_constant, 1.0, limits)
+
     def initial_state(self):
         return np.zeros(len(self.names))
 

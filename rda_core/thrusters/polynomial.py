@@ -98,6 +98,10 @@ class PolynomialThrusters:
         return cls(p.thruster_names, spec["thrust_curve"], spec["dynamics_num"], spec["dynamics_den"],
                    spec["command_limits"])
 
+    def force_space(self, limits):
+        """The same dynamics behind a unit thrust curve and force limits [N]: commands are thrust demands."""
+        return PolynomialThrusters(self.names, [0.0, 1.0], self.num, self.den, limits)
+
     def __repr__(self):
         return f"<PolynomialThrusters: {len(self.names)} thrusters, {self.order} states each>"
 
