@@ -27,6 +27,7 @@ PAGES = (
     PageSpec("analysis", "Analysis", "rda_app.pages.analysis:AnalysisPage"),
     PageSpec("designer", "Vehicle designer", "rda_app.pages.designer:DesignerPage"),
     PageSpec("tuner", "Controller tuner", "rda_app.pages.tuner:TunerPage"),
+    PageSpec("identification", "Identification", "rda_app.pages.identification:IdentificationPage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 

@@ -13,8 +13,7 @@
 from rda_core.identification.analyser import CorrelatorTrace, FrequencyAnalysis, frequency_response
 from rda_core.identification.compare import Comparison, compare_with_linear
 from rda_core.identification.damping import DampingFit, fit_damping
-from rda_core.identification.describing import (deadzone_df, describing_function_numeric, nonlinearity,
-                                                saturation_df)
+from rda_core.identification.describing import deadzone_df, describing_function_numeric, nonlinearity, saturation_df
 from rda_core.identification.fit import TransferFunctionFit, fit_transfer_function
 
 __all__ = ["frequency_response", "FrequencyAnalysis", "CorrelatorTrace", "compare_with_linear", "Comparison",

@@ -1,9 +1,11 @@
 """The compiled sweep integrator: every frequency of a sweep in one batched, fixed-step run.
 
 The plant's single-state kernel ``rhs`` (:mod:`rda_core.jit`) is integrated
-by the same scheme as the batched Monte Carlo (Krogstad's ETDRK4-B (stiff order 3; Cox & Matthews' ETDRK4, as in the Monte Carlo, loses accuracy to order reduction with the fast thruster lag): the
-blocks' diagonal linear part, ``stiff_rates``, exactly, classical RK4 on the
-rest), but with a *time-varying* input: at every stage the chosen input is
+by an exponential Runge-Kutta scheme like the batched Monte Carlo's, Krogstad's
+ETDRK4-B (stiff order 3; the Cox & Matthews ETDRK4 of the Monte Carlo loses
+accuracy to order reduction next to the fast thruster lag, 1e-5 instead of
+1e-8 on a linear plant): the blocks' diagonal linear part, ``stiff_rates``,
+exactly, a fourth-order Runge-Kutta on the rest, but with a *time-varying* input: at every stage the chosen input is
 ``nl(u0 + A sin(omega_k t))`` (``nl``: the analyser's dead zone, then its
 saturation) with the sample's own frequency ``omega_k``, step ``h_k`` and
 duration.  States are recorded ``M`` times per period over the measured

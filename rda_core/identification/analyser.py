@@ -95,7 +95,8 @@ def _omega(omega):
         omega = [omega]
     raw = np.asarray(omega)
     if raw.dtype.kind not in "iuf":
-        raise ConfigurationError(f"omega must hold numbers [rad/s], got {np.asarray(omega, dtype=object).ravel()[:4]!r:.60}")
+        shown = np.asarray(omega, dtype=object).ravel()[:4]
+        raise ConfigurationError(f"omega must hold numbers [rad/s], got {shown!r:.60}")
     w = raw.astype(float).reshape(-1)
     if w.size == 0:
         raise ConfigurationError("omega: give at least one frequency [rad/s]")
@@ -116,7 +117,8 @@ def _saturation(saturation):
         return -L, L
     arr = Arg.array("saturation", saturation).reshape(-1)
     if arr.shape != (2,) or not arr[0] < arr[1]:
-        raise ConfigurationError(f"saturation must be a limit L > 0 or a pair (lo, hi) with lo < hi, got {arr.tolist()}")
+        raise ConfigurationError(f"saturation must be a limit L > 0 or a pair (lo, hi) with lo < hi, "
+                                 f"got {arr.tolist()}")
     return float(arr[0]), float(arr[1])
 
 
@@ -446,8 +448,8 @@ def frequency_response(model, input, output, omega, amplitude, *, settle_cycles=
     ym, um = keep
     k = trace_point
     n_run = np.arange(1, nm + 1)
-    trace = CorrelatorTrace(t_s[k], 2.0 / (amp * n_run) * np.cumsum(ym * s), 2.0 / (amp * n_run) * np.cumsum(ym * c),
-                            ym, um, float(w[k]))
+    trace = CorrelatorTrace(t_s[k], 2.0 / (amp * n_run) * np.cumsum(ym * s),
+                            2.0 / (amp * n_run) * np.cumsum(ym * c), ym, um, float(w[k]))
     if progress is not None:
         progress(1.0)
     return FrequencyAnalysis(
@@ -521,8 +523,8 @@ def _run_batch(plant, w, T, settle, n_cyc, M, x0, u0, jin, amp, lo, hi, dead, ma
             raise SimulationCancelled(f"frequency sweep cancelled at {100 * chunk / N_CHUNKS:.0f} %")
         j0 = (records * chunk) // N_CHUNKS
         j1 = (records * (chunk + 1)) // N_CHUNKS
-        kern(bins, w, h, m, (settle * M).astype(np.int64), j0.astype(np.int64), j1.astype(np.int64), X, r0, jin, amp, lo, hi, dead,
-             pv, pa, pd, pc, coef, DIVERGENCE_LIMIT, REC, BAD)
+        kern(bins, w, h, m, (settle * M).astype(np.int64), j0.astype(np.int64), j1.astype(np.int64), X, r0, jin,
+             amp, lo, hi, dead, pv, pa, pd, pc, coef, DIVERGENCE_LIMIT, REC, BAD)
         if np.any(BAD >= 0):
             k = int(np.argmax(BAD >= 0))
             t_bad = float(BAD[k] * M * m[k] * h[k]) / M
@@ -548,7 +550,7 @@ def _run_solve_ivp(plant, w, T, settle, n_cyc, M, x0, u0, jin, amp, lo, hi, dead
             raise SimulationCancelled(f"frequency sweep cancelled at omega = {wk:g} rad/s")
         r = base.copy()
 
-        def fun(t, x, wk=wk):
+        def fun(t, x, wk=wk, r=r):
             r[jin] = nonlinearity_scalar(u0j + amp * math.sin(wk * t), lo, hi, dead)
             return kernel(t, x, r)
 

@@ -215,7 +215,7 @@ def _surge_runs(d1=-252.98, d2=-423.0, m=113.8, dt=0.01):
     runs = []
     for tau, u0, tf in ((40.0, 0.0, 4.0), (120.0, 0.0, 4.0), (-80.0, 0.0, 4.0), (0.0, 0.6, 3.0)):
         t = np.arange(0.0, tf + dt / 2, dt)
-        sol = solve_ivp(lambda _t, u: [(tau + d1 * u[0] + d2 * abs(u[0]) * u[0]) / m], (0, tf), [u0], t_eval=t,
+        sol = solve_ivp(lambda _t, u, tau=tau: [(tau + d1 * u[0] + d2 * abs(u[0]) * u[0]) / m], (0, tf), [u0], t_eval=t,
                         rtol=1e-12, atol=1e-14, method="DOP853")
         runs.append(pd.DataFrame({"t [s]": t, "u [m/s]": sol.y[0], "X [N]": np.full_like(t, tau)}))
     return runs

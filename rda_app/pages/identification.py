@@ -1,0 +1,203 @@
+"""The Identification page: a sine-correlation frequency sweep of a plant against its linear model.
+
+All numbers come from :mod:`rda_core.identification` (``frequency_response``
+in a worker process with progress and Cancel, then ``compare_with_linear``);
+the page collects the choices, draws the Bode plot of the measured points
+against the model and the error table.  Names from a vehicle file are shown
+as text (escaped).
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColumnDataSource, HoverTool
+from bokeh.plotting import figure
+
+import rda_core as rda
+from rda_app import jobs
+from rda_app.components.errors import describe
+from rda_app.components.text import Message, esc
+from rda_app.components.vehicle_picker import VehiclePicker
+from rda_app.document import run_locked, with_document_lock
+from rda_app.runner import VehicleSource
+
+
+class SweepSpec(NamedTuple):
+    """Picklable arguments of one sweep."""
+
+    vehicle: VehicleSource
+    input: str
+    output: str
+    omega_min: float
+    omega_max: float
+    n_omega: int
+    amplitude: float
+    settle_cycles: int
+    cycles: int
+    noise: float
+    seed: int
+
+
+def run_sweep(spec, report=None, cancel=None):
+    """Worker: the sweep and its comparison; yields a dict of plain arrays and table rows."""
+    if not spec.omega_min < spec.omega_max:
+        raise rda.ConfigurationError(f"omega: the lowest frequency ({spec.omega_min:g} rad/s) must be below the "
+                                     f"highest ({spec.omega_max:g} rad/s)")
+    from rda_core import identification as ident
+    vehicle = spec.vehicle.load()
+    omega = np.logspace(np.log10(spec.omega_min), np.log10(spec.omega_max), spec.n_omega) \
+        if spec.omega_min > 0 and spec.omega_max > 0 else np.array([spec.omega_min, spec.omega_max])
+    fra = ident.frequency_response(vehicle, input=spec.input, output=spec.output, omega=omega,
+                                   amplitude=spec.amplitude, settle_cycles=spec.settle_cycles, cycles=spec.cycles,
+                                   noise=spec.noise, seed=spec.seed, progress=report, cancel=cancel)
+    cmp = ident.compare_with_linear(fra)
+    yield {"omega": fra.omega, "measured": fra.response, "model": cmp.model, "rows": cmp.rows(),
+           "wall_time": fra.wall_time, "engine": fra.engine, "input": fra.input, "output": fra.output}
+
+
+def bode_figures(part):
+    """Gain [dB] and phase [deg] figures of measured points against the model."""
+    w = np.asarray(part["omega"])
+    meas, model = np.asarray(part["measured"]), np.asarray(part["model"])
+    src = ColumnDataSource({"w": w, "gm": 20 * np.log10(np.abs(meas)), "gl": 20 * np.log10(np.abs(model)),
+                            "pm": np.degrees(np.unwrap(np.angle(meas))),
+                            "pl": np.degrees(np.unwrap(np.angle(model)))})
+    gain = figure(x_axis_type="log", height=260, sizing_mode="stretch_width", title="Gain",
+                  x_axis_label="omega [rad/s]", y_axis_label="gain [dB]")
+    gain.line("w", "gl", source=src, legend_label="linear model", line_width=2, color="#1f77b4")
+    gain.scatter("w", "gm", source=src, legend_label="measured", size=7, color="#d62728")
+    phase = figure(x_axis_type="log", height=260, sizing_mode="stretch_width", title="Phase", x_range=gain.x_range,
+                   x_axis_label="omega [rad/s]", y_axis_label="phase [deg]")
+    phase.line("w", "pl", source=src, legend_label="linear model", line_width=2, color="#1f77b4")
+    phase.scatter("w", "pm", source=src, legend_label="measured", size=7, color="#d62728")
+    for f in (gain, phase):
+        f.add_tools(HoverTool(tooltips=[("omega", "@w{0.000} rad/s"), ("measured", "@gm{0.00} dB, @pm{0.0} deg"),
+                                        ("model", "@gl{0.00} dB, @pl{0.0} deg")]))
+        f.legend.location = "bottom_left"
+    return gain, phase
+
+
+class IdentificationPage(pn.viewable.Viewer):
+    """UI state of the Identification page for one session."""
+
+    running = param.Boolean(default=False)
+    runs = param.Integer(default=0)
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        self.picker = VehiclePicker()
+        self.input = pn.widgets.Select(name="Input")
+        self.output = pn.widgets.Select(name="Output")
+        self.w_min = pn.widgets.FloatInput(name="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01)
+        self.w_max = pn.widgets.FloatInput(name="Highest frequency [rad/s]", value=10.0, start=1e-4, step=1.0)
+        self.n_w = pn.widgets.IntInput(name="Frequencies", value=20, start=1, end=200)
+        self.amplitude = pn.widgets.FloatInput(name="Amplitude (input unit)", value=5.0, start=0.0, step=1.0)
+        self.settle = pn.widgets.IntInput(name="Settling cycles", value=5, start=0, end=1000)
+        self.cycles = pn.widgets.IntInput(name="Measured cycles", value=10, start=1, end=1000)
+        self.noise = pn.widgets.FloatInput(name="Output noise (std, output unit)", value=0.0, start=0.0, step=1e-3)
+        self.seed = pn.widgets.IntInput(name="Seed", value=0, start=0)
+        self.run_button = pn.widgets.Button(name="Run sweep", button_type="primary", css_classes=["rda-ident-run"])
+        self.cancel_button = pn.widgets.Button(name="Cancel", button_type="warning", disabled=True,
+                                               css_classes=["rda-cancel"])
+        self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=18)
+        self.alert = Message(css_classes=["rda-ident-error"])
+        self.status = pn.pane.HTML('<span class="rda-status">Choose a plant and press Run sweep.</span>')
+        self.body = pn.Column(sizing_mode="stretch_width")
+        self._job = None
+        self._percent = -1
+        self.run_button.on_click(self.run)
+        self.cancel_button.on_click(lambda _: self.cancel())
+        self.picker.param.watch(lambda e: self._offer(), "vehicle")
+        self._offer()
+
+    def _offer(self):
+        """Inputs and outputs of the chosen vehicle's plant (with its default thrusters)."""
+        vehicle = self.picker.vehicle
+        if vehicle is None:
+            return
+        try:
+            plant = rda.build_plant(vehicle)
+        except Exception:  # noqa: BLE001 - Run reports the problem
+            return
+        from rda_core.identification.analyser import _signal_map
+        self.input.options = list(plant.input_names)
+        self.output.options = list(plant.state_names) + list(_signal_map(plant))
+        self.input.value = plant.input_names[0]
+        self.output.value = "u" if "u" in plant.state_names else plant.state_names[0]
+
+    def spec(self):
+        def need(widget):
+            if widget.value is None:
+                raise rda.ConfigurationError(f"{widget.name}: give a value")
+            return widget.value
+        return SweepSpec(self.picker.source, str(self.input.value), str(self.output.value), float(need(self.w_min)),
+                         float(need(self.w_max)), int(need(self.n_w)), float(need(self.amplitude)),
+                         int(need(self.settle)), int(need(self.cycles)), float(need(self.noise)),
+                         int(need(self.seed)))
+
+    async def run(self, event=None):
+        """The sweep in a worker process; errors name the field and keep the previous results."""
+        if self.running:
+            return
+        try:
+            spec = await run_locked(self.spec)
+        except Exception as exc:  # noqa: BLE001
+            await run_locked(self.alert.show, describe("Settings", exc))
+            return
+        self._job = job = jobs.Job()
+        await run_locked(self._set_running, True)
+        try:
+            await job.run(run_sweep, (spec,), on_part=self._on_part, on_progress=self._on_progress)
+        except rda.SimulationCancelled as exc:
+            await run_locked(self.alert.show, f"Cancelled: {exc}. The previous results are kept.", "warning")
+        except Exception as exc:  # noqa: BLE001
+            await run_locked(self.alert.show, describe("Sweep", exc))
+        finally:
+            await run_locked(self._set_running, False)
+
+    def cancel(self):
+        if self._job is not None:
+            self._job.cancel.set()
+
+    def _on_progress(self, fraction):
+        percent = int(round(100 * fraction))
+        if percent != self._percent:
+            self._percent = percent
+            with_document_lock(setattr, self.progress, "value", percent)
+
+    def _set_running(self, running):
+        self.running = running
+        self.run_button.disabled = running
+        self.cancel_button.disabled = not running
+        if running:
+            self._percent = 0
+            self.progress.value = 0
+            self.alert.clear()
+            self.status.object = '<span class="rda-status">Running...</span>'
+
+    def _on_part(self, part):
+        with_document_lock(self.show, part)
+
+    def show(self, part):
+        """Bode plot and error table of one sweep result."""
+        import pandas as pd
+        self.runs += 1
+        gain, phase = bode_figures(part)
+        table = pd.DataFrame(part["rows"])
+        self.status.object = (f'<span class="rda-ident-summary" data-runs="{self.runs}">Sweep {self.runs}: '
+                              f'{esc(part["input"])} &rarr; {esc(part["output"])}, {len(part["omega"])} '
+                              f'frequencies, {esc(part["engine"])} engine, {part["wall_time"]:.2f} s.</span>')
+        self.body.objects = [pn.pane.Bokeh(gain, sizing_mode="stretch_width"),
+                             pn.pane.Bokeh(phase, sizing_mode="stretch_width"),
+                             pn.pane.Markdown("**Measured against rda.linearize at the same operating point**"),
+                             pn.pane.DataFrame(table, index=False, float_format="{:.5g}".format,
+                                               css_classes=["rda-table", "rda-ident-table"])]
+
+    def __panel__(self):
+        controls = pn.Column("## Identification", self.picker, self.input, self.output, self.w_min, self.w_max,
+                             self.n_w, self.amplitude, self.settle, self.cycles, self.noise, self.seed,
+                             pn.Row(self.run_button, self.cancel_button), self.progress, self.alert, width=360)
+        return pn.Row(controls, pn.Column(self.status, self.body, sizing_mode="stretch_width"),
+                      sizing_mode="stretch_width")
