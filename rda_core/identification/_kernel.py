@@ -12,7 +12,7 @@ duration.  States are recorded ``M`` times per period over the measured
 cycles, for the quadrature of :mod:`rda_core.identification.analyser`.
 
 The integrator is generated per plant structure (it imports that structure's
-compiled ``rhs``) and cached like the plant kernels (:func:`rda_core.jit._load`).
+compiled ``rhs``) and cached like the plant kernels (:func:`rda_core.jit.compiled_module`).
 """
 
 from functools import lru_cache
@@ -115,7 +115,7 @@ def sweep_kernel(wiring):
     from rda_core import jit
     plant_module = jit.plant_kernels(wiring)      # compiled and in sys.modules before ours imports it
     source = _TEMPLATE.format(version=_VERSION, plant=plant_module.__name__, n_sig=wiring.n_sig)
-    return jit._load(source, "fra").sweep
+    return jit.compiled_module(source, "fra").sweep
 
 
 
