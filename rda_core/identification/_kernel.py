@@ -17,6 +17,8 @@ compiled ``rhs``) and cached like the plant kernels (:func:`rda_core.jit.compile
 
 from functools import lru_cache
 
+from rda_core import jit
+
 #: bump when the template below changes
 _VERSION = "2"
 
@@ -121,38 +123,15 @@ def sweep_kernel(wiring):
 
 
 
-def _phi(z):
-    """phi_1, phi_2, phi_3 of z (arrays): direct formulas for |z| >= 0.5, Taylor series below (no cancellation)."""
-    import math
-
-    import numpy as np
-    z = np.asarray(z, dtype=float)
-    small = np.abs(z) < 0.5
-    zs = np.where(small, z, 0.0)
-    zb = np.where(small, 1.0, z)
-    ez = np.exp(zb)
-    direct = ((ez - 1) / zb, (ez - 1 - zb) / zb ** 2, (ez - 1 - zb - zb ** 2 / 2) / zb ** 3)
-    out = []
-    for k, d in zip((1, 2, 3), direct):
-        series = sum(zs ** j / math.factorial(j + k) for j in range(24))
-        out.append(np.where(small, series, d))
-    return out
-
-
 def etdrk4_coefficients(lam, h):
-    """Cox-Matthews ETDRK4 coefficients ``E, E2, Q, f1, f2, f3, lam`` (7, n), accurate for every ``lam h``.
-
-    The same rows as :func:`rda_core.jit.etdrk4_coefficients`, written with the phi functions
-    ``f1 = h (phi1 - 3 phi2 + 4 phi3)``, ``f2 = h (phi2 - 2 phi3)``, ``f3 = h (4 phi3 - phi2)``,
-    ``Q = h/2 phi1(z/2)``, which are evaluated by their Taylor series for small ``|z|`` (the
-    closed forms lose all digits to cancellation when ``|lam h| < 1e-4``, as the small steps of
-    high frequencies give).
-    """
+    """ETDRK4 coefficients (:func:`rda_core.jit.etdrk4_coefficients`, rows 0-6) and the three
+    extra rows of Krogstad's ETDRK4-B, ``h phi2(z/2)``, ``h phi1(z)``, ``h phi2(z)`` (10, n)."""
     import numpy as np
     lam = np.asarray(lam, dtype=float)
     z = lam * h
-    p1, p2, p3 = _phi(z)
-    q1, q2, _ = _phi(z / 2)
-    return np.array([np.exp(z), np.exp(z / 2), h / 2 * q1, h * (p1 - 3 * p2 + 4 * p3), h * (p2 - 2 * p3),
-                     h * (4 * p3 - p2), lam, h * q2, h * p1, h * p2])
+    p1, p2, _ = jit.phi_functions(z)
+    _, q2, _ = jit.phi_functions(z / 2)
+    return np.vstack([jit.etdrk4_coefficients(lam, h), [h * q2, h * p1, h * p2]])
+
+
 __all__ = ["sweep_kernel", "etdrk4_coefficients"]
