@@ -28,6 +28,7 @@ PAGES = (
     PageSpec("designer", "Vehicle designer", "rda_app.pages.designer:DesignerPage"),
     PageSpec("tuner", "Controller tuner", "rda_app.pages.tuner:TunerPage"),
     PageSpec("identification", "Identification", "rda_app.pages.identification:IdentificationPage"),
+    PageSpec("thrusters", "Thrusters", "rda_app.pages.thrusters:ThrustersPage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 
