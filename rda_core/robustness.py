@@ -36,12 +36,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
+from rda_core import arguments as A
 from rda_core.control import _base as B
 from rda_core.control.metrics import step_metrics
 from rda_core.errors import ConfigurationError
 from rda_core.vehicles.batch import VehicleBatch
 
 GROUPS = ("M", "D", "g", "C", "buoyancy")
+#: most samples of one run (memory for 1e7 perturbed models would exceed any machine)
+MAX_SAMPLES = 10_000_000
 DEFAULT_BOUNDS = {"M": 0.2, "D": 0.3, "g": 0.1, "C": (0.001, 0.001)}
 
 
@@ -84,8 +87,12 @@ class Samples:
         return np.ascontiguousarray(np.concatenate([self.batch.parameters(self.vehicle.T)] + extra, axis=1))
 
 
-def sample(vehicle, n_samples, bounds=None, seed=None, per_matrix=False, corners=None):
+def sample(vehicle, n_samples, bounds=None, seed=None, per_matrix=False, corners=None, first=0):
     """Draw perturbed models.
+
+    Every sample has its own random stream, ``numpy.random.default_rng([seed, k])`` for
+    sample k, so sample k is the same whatever the number of samples drawn with it: a sweep
+    split into chunks (:mod:`rda_core.executors`) draws exactly the samples of one run.
 
     Parameters
     ----------
@@ -93,28 +100,33 @@ def sample(vehicle, n_samples, bounds=None, seed=None, per_matrix=False, corners
     n_samples : int
     bounds : dict, optional  (module docstring; default :data:`DEFAULT_BOUNDS`)
     seed : int, optional
+        None draws a fresh seed from the operating system.
     per_matrix : bool  one factor per group instead of per entry
     corners : ndarray (N, 5), optional
         Explicit unit draws in [-1, 1] per group (M, D, g, C, buoyancy),
         with ``per_matrix`` semantics (used by :func:`worst_case`).
+    first : int
+        Index of the first sample (samples ``first .. first + n_samples - 1``).
     """
     B.require_matrix_vehicle(vehicle, "robustness")
     bounds = dict(DEFAULT_BOUNDS if bounds is None else bounds)
     unknown = [k for k in bounds if k not in GROUPS]
     if unknown:
         raise ConfigurationError(f"unknown bound groups {unknown}; use {GROUPS}")
-    rng = np.random.default_rng(seed)
-    n = int(n_samples) if corners is None else len(corners)
-    if n < 1:
-        raise ConfigurationError("n_samples must be >= 1")
+    n = A.count("n_samples", n_samples, 1, MAX_SAMPLES) if corners is None else len(corners)
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % 2**63)
+    seed = A.count("seed", seed, 0, 2**63 - 1)
+    streams = [np.random.default_rng([seed, first + k]) for k in range(n)] if corners is None else []
 
     def draw(key, shape):
         if corners is not None:
             val = corners[:, GROUPS.index(key)].reshape((n,) + (1,) * len(shape))
             return np.broadcast_to(val, (n,) + shape)
         if per_matrix:
-            return np.broadcast_to(rng.uniform(-1, 1, size=(n,) + (1,) * len(shape)), (n,) + shape)
-        return rng.uniform(-1, 1, size=(n,) + shape)
+            one = np.array([g.uniform(-1, 1, size=(1,) * len(shape)) for g in streams])
+            return np.broadcast_to(one, (n,) + shape)
+        return np.array([g.uniform(-1, 1, size=shape) for g in streams])
 
     M_RB, M_A = np.asarray(vehicle.M_RB), np.asarray(vehicle.M_A)
     zero = {"M": 0.0, "D": 0.0, "g": 0.0}
@@ -220,10 +232,62 @@ def _judge(t, X, names, eta_d, dofs, sat, specs, t_final):
     return metrics, passed
 
 
+def default_step(vehicle, bounds, actuators="default"):
+    """The batched step [s] for a Monte Carlo over ``bounds``: the same for every chunk of a run.
+
+    The nominal linear damping rates ``r_i = (M^-1 D_lin)_ii`` are integrated exactly
+    (:mod:`rda_core.batch_simulation`); a sample's own rates differ from them by at most
+    ``r_i ((1 + h_D) / (1 - h_M) - 1)`` for relative half-widths h_D, h_M of D and M,
+    and that residual must stay inside RK4's stability interval (2 / residual keeps a
+    margin); at most 0.1 s (0.04 s without an exactly integrated thruster lag).
+    """
+    bounds = dict(DEFAULT_BOUNDS if bounds is None else bounds)
+    rates = np.abs(np.diag(np.asarray(vehicle.Minv) @ np.asarray(vehicle.D_lin)))
+    hD, _ = _half_width(bounds.get("D", 0.0) if not isinstance(bounds.get("D"), dict) else 0.5, 1.0)
+    hM, _ = _half_width(bounds.get("M", 0.0) if not isinstance(bounds.get("M"), dict) else 0.5, 1.0)
+    residual = float(rates.max()) * ((1 + float(hD)) / max(1e-3, 1 - float(hM)) - 1)
+    acts = vehicle.default_actuators() if actuators == "default" else actuators
+    exact_lag = acts is None or getattr(acts, "stiff_rates", None) is not None
+    cap = 0.1 if exact_lag else 0.04
+    return min(cap, 2.0 / residual) if residual > 0 else cap
+
+
+def _mc_chunk(task):
+    """One chunk of a Monte Carlo (module level: picklable for process pools and Dask)."""
+    (vehicle, controller, t_final, eta_d, bounds, seed, per_matrix, start, stop, dt, n_points, specs, dofs,
+     keep) = task
+    samples = sample(vehicle, stop - start, bounds, seed, per_matrix, first=start)
+    br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points)
+    metrics, passed = _judge(br.t, br.x, br.state_names, eta_d, dofs, br.saturation_time, specs, t_final)
+    idx = [br.state_names.index(d) for d in dofs]
+    return {"start": start, "stop": stop, "t": br.t, "names": br.state_names, "x": br.x if keep else None,
+            "traj": br.x[:, :, idx], "saturation_time": br.saturation_time, "metrics": metrics, "passed": passed,
+            "wall_time": br.wall_time}
+
+
+def _chunk_columns(res, dofs):
+    cols = {"sample": np.arange(res["start"], res["stop"]), "saturation_time": res["saturation_time"],
+            "passed": res["passed"]}
+    for d in dofs:
+        for key, val in res["metrics"][d].items():
+            cols[f"{d}.{key}"] = val
+        cols[f"traj.{d}"] = res["traj"][:, :, dofs.index(d)]
+    return cols
+
+
+def _chunk_from_columns(cols, dofs, start, stop):
+    return {"start": start, "stop": stop, "x": None, "names": None,
+            "traj": np.stack([cols[f"traj.{d}"] for d in dofs], axis=2),
+            "saturation_time": cols["saturation_time"], "passed": cols["passed"].astype(bool),
+            "metrics": {d: {k.split(".", 1)[1]: cols[k] for k in cols if k.startswith(f"{d}.")} for d in dofs},
+            "wall_time": 0.0}
+
+
 def monte_carlo(vehicle, controller, t_final=100.0, n_samples=100, bounds=None, seed=0, *,
                 setpoint=(0.5, 0, 1, 0, 0, 0), per_matrix=False, specs=None, dofs=("x", "y", "z", "psi"),
-                dt=None, n_points=201, nominal=True, cancel=None, progress=None):
-    """Monte Carlo of the closed loop over perturbed models, all samples in one batched integration.
+                dt=None, n_points=201, nominal=True, cancel=None, progress=None, executor=None,
+                chunk_size=None, store=None):
+    """Monte Carlo of the closed loop over perturbed models, batched, in chunks on any executor.
 
     Parameters
     ----------
@@ -234,16 +298,27 @@ def monte_carlo(vehicle, controller, t_final=100.0, n_samples=100, bounds=None, 
     n_samples : int
     bounds : dict, optional  (module docstring)
     seed : int
+        Sample k draws from ``default_rng([seed, k])``: the same samples whatever
+        the executor and the chunking.
     setpoint : array_like (6,)  constant eta_d [m, rad]
     per_matrix : bool
     specs : dict, optional  ``max_overshoot`` [%], ``max_settling`` [s], ``max_saturation`` [-];
         default 10 %, 60 s, no saturation limit
     dofs : sequence of str  judged DOFs
-    dt : float  RK4 step [s]
+    dt : float  batched step [s]; default :func:`default_step` (the same for every chunk)
     n_points : int  output times
     nominal : bool  also run the unperturbed model alone (adaptive ``rda.simulate``)
     cancel : threading.Event, optional
     progress : callable, optional  ``progress(fraction)``
+    executor : None, concurrent.futures.Executor or dask.distributed.Client
+        Where the chunks run (:mod:`rda_core.executors`); None: in this process.
+    chunk_size : int, optional
+        Samples per chunk; default one chunk in this process, about four per
+        worker otherwise.
+    store : str or Path, optional
+        Directory to stream every finished chunk to (Parquet) and to resume from;
+        the result then holds the judged DOFs' trajectories only
+        (``state_names == dofs``).
 
     Returns
     -------
@@ -251,19 +326,60 @@ def monte_carlo(vehicle, controller, t_final=100.0, n_samples=100, bounds=None, 
     """
     import time
 
+    from rda_core import executors as E
     from rda_core.simulation import simulate
     specs = {"max_overshoot": 10.0, "max_settling": 60.0, "max_saturation": None, **(specs or {})}
-    samples = sample(vehicle, n_samples, bounds, seed, per_matrix)
-    eta_d = np.asarray(setpoint, dtype=float).reshape(6)
+    dofs = tuple(dofs)
+    eta_d = A.array("setpoint", setpoint, shape=(6,))
+    n = A.count("n_samples", n_samples, 1, MAX_SAMPLES)
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % 2**63)
+    samples = sample(vehicle, n, bounds, seed, per_matrix)          # validates everything, once
+    dt = default_step(vehicle, bounds) if dt is None else A.real("dt", dt, low=0.0, low_open=True, unit="s")
+    if chunk_size is None:
+        chunk_size = n if executor is None else E.default_chunk_size(n, executor)
+    spans = E.chunks(n, chunk_size)
+    keep = store is None
+    bnd = dict(DEFAULT_BOUNDS if bounds is None else bounds)
+    tasks = [(vehicle, controller, float(t_final), eta_d, bnd, seed, per_matrix, a, b, dt, n_points, specs, dofs, keep)
+             for a, b in spans]
+    st = None
+    if store is not None:
+        manifest = {"kind": "monte_carlo", "vehicle": getattr(vehicle, "name", ""),
+                    "vehicle_parameters": np.asarray(vehicle.parameters()).tolist(), "controller": repr(controller),
+                    "t_final": float(t_final), "n_samples": n, "bounds": bnd, "seed": seed,
+                    "per_matrix": bool(per_matrix), "setpoint": eta_d.tolist(), "dt": dt, "n_points": int(n_points),
+                    "chunk_size": int(chunk_size), "specs": specs, "dofs": list(dofs)}
+        st = E.Store(store, manifest)
+    todo = [i for i, (a, b) in enumerate(spans) if st is None or not st.has(a, b)]
+
+    def keep_chunk(i, res):
+        if st is not None:
+            st.write(res["start"], res["stop"], _chunk_columns(res, dofs))
+
     start = time.perf_counter()
-    br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points, cancel=cancel, progress=progress)
-    t, X, sat, names = br.t, br.x, br.saturation_time, br.state_names
+    ran = E.run_chunks(_mc_chunk, [tasks[i] for i in todo], executor, progress, cancel,
+                       on_result=lambda j, res: keep_chunk(todo[j], res))
     wall = time.perf_counter() - start
-    metrics, passed = _judge(t, X, names, eta_d, dofs, sat, specs, t_final)
+    parts = [None] * len(spans)
+    for i, res in zip(todo, ran):
+        parts[i] = res
+    for i, (a, b) in enumerate(spans):
+        if parts[i] is None:
+            parts[i] = _chunk_from_columns(st.read(a, b), dofs, a, b)
+    t = np.linspace(0.0, float(t_final), int(n_points))
+    if keep:
+        X, names = np.concatenate([p["x"] for p in parts]), parts[0]["names"]
+    else:
+        X, names = np.concatenate([p["traj"] for p in parts]), dofs
+    sat = np.concatenate([p["saturation_time"] for p in parts])
+    passed = np.concatenate([p["passed"] for p in parts])
+    metrics = {d: {k: np.concatenate([p["metrics"][d][k] for p in parts]) for k in parts[0]["metrics"][d]}
+               for d in dofs}
     nom = simulate(vehicle, t_final, controller=controller, setpoint=eta_d, t_eval=t) if nominal else None
-    return MonteCarloResult(t=t, x=X, state_names=names, setpoint=eta_d, samples=samples, saturation_time=sat,
-                            metrics=metrics, specs=specs, passed=passed, nominal=nom, wall_time=wall,
-                            dofs=tuple(dofs))
+    return MonteCarloResult(t=t, x=X, state_names=tuple(names), setpoint=eta_d, samples=samples,
+                            saturation_time=sat, metrics=metrics, specs=specs, passed=passed, nominal=nom,
+                            wall_time=wall, dofs=dofs)
 
 
 @dataclass

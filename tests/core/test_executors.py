@@ -1,0 +1,137 @@
+"""Scale-out: the same seed gives the same Monte Carlo on every executor; stores resume; lost chunks re-run."""
+
+import multiprocessing
+import threading
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import rda_core as rda
+from rda_core import executors, robustness
+
+PAPER = [0.5, 0, 1, 0, 0, 0]
+N = 1000
+T_FINAL = 30.0
+
+
+@pytest.fixture(scope="module")
+def rov():
+    return rda.vehicles.load("rrc_rov2")
+
+
+@pytest.fixture(scope="module")
+def serial(rov):
+    return robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False, n_points=61)
+
+
+def _same(a, b):
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.saturation_time, b.saturation_time)
+    np.testing.assert_array_equal(a.passed, b.passed)
+    for d in a.metrics:
+        for k in a.metrics[d]:
+            np.testing.assert_array_equal(a.metrics[d][k], b.metrics[d][k])
+
+
+def test_samples_do_not_depend_on_how_many_are_drawn(rov):
+    whole = robustness.sample(rov, 20, seed=3)
+    part = robustness.sample(rov, 5, seed=3, first=10)
+    np.testing.assert_array_equal(whole.batch.M[10:15], part.batch.M)
+    np.testing.assert_array_equal(whole.batch.D_lin[10:15], part.batch.D_lin)
+    np.testing.assert_array_equal(whole.coriolis[10:15], part.coriolis)
+    other = robustness.sample(rov, 20, seed=4)
+    assert not np.array_equal(whole.batch.M, other.batch.M)
+
+
+def test_chunking_in_process_is_bit_for_bit(rov, serial):
+    chunked = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False, n_points=61,
+                                     chunk_size=137)
+    _same(serial, chunked)
+
+
+def test_thread_pool_is_bit_for_bit(rov, serial):
+    with ThreadPoolExecutor(2) as ex:
+        res = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
+                                     n_points=61, executor=ex, chunk_size=300)
+    _same(serial, res)
+
+
+def test_process_pool_is_bit_for_bit(rov, serial):
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as ex:
+        res = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
+                                     n_points=61, executor=ex, chunk_size=250)
+    _same(serial, res)
+
+
+def test_dask_local_cluster_is_bit_for_bit(rov, serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster, distributed.Client(cluster) as client:
+        res = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
+                                     n_points=61, executor=client, chunk_size=200)
+    _same(serial, res)
+
+
+def test_store_resumes_after_an_interruption(rov, serial, tmp_path):
+    """A run cancelled after its first chunks resumes from the store and ends with the uninterrupted result."""
+    store = tmp_path / "mc"
+    cancel = threading.Event()
+    seen = []
+
+    def progress(fraction):
+        seen.append(fraction)
+        if len(seen) == 2:
+            cancel.set()             # stop after two chunks were written
+    with pytest.raises(rda.SimulationCancelled):
+        robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False, n_points=61,
+                               chunk_size=200, store=store, cancel=cancel, progress=progress)
+    written = sorted(store.glob("chunk-*.parquet"))
+    assert len(written) == 2
+    stamps = {f: f.stat().st_mtime_ns for f in written}
+    resumed = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
+                                     n_points=61, chunk_size=200, store=store)
+    assert all(f.stat().st_mtime_ns == stamps[f] for f in written)        # the finished chunks were not re-run
+    assert len(sorted(store.glob("chunk-*.parquet"))) == 5
+    idx = [serial.state_names.index(d) for d in resumed.dofs]
+    np.testing.assert_array_equal(resumed.x, serial.x[:, :, idx])
+    np.testing.assert_array_equal(resumed.passed, serial.passed)
+    for d in serial.metrics:
+        np.testing.assert_array_equal(resumed.metrics[d]["overshoot"], serial.metrics[d]["overshoot"])
+    # a loaded store gives the same rows
+    manifest, rows = executors.load_store(store)
+    assert manifest["n_samples"] == N and rows["sample"].tolist() == list(range(N))
+    np.testing.assert_array_equal(rows["z.overshoot"], serial.metrics["z"]["overshoot"])
+
+
+def test_store_refuses_other_arguments(rov, tmp_path):
+    store = tmp_path / "mc"
+    robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 20, seed=1, nominal=False, n_points=11, store=store)
+    with pytest.raises(rda.ConfigurationError, match="other arguments"):
+        robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 20, seed=2, nominal=False, n_points=11,
+                               store=store)
+
+
+def test_a_killed_dask_worker_loses_nothing(rov, serial):
+    """A worker killed while its chunks run: Dask re-runs them; every sample is counted once."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster, distributed.Client(cluster) as client:
+        killed = []
+
+        def progress(fraction):
+            if not killed:
+                worker = next(iter(cluster.workers.values()))
+                worker.process.process.kill()      # as the OOM killer would
+                killed.append(fraction)
+        res = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
+                                     n_points=61, executor=client, chunk_size=100, progress=progress)
+    assert killed
+    _same(serial, res)
+
+
+def test_bad_executor_and_chunk_size_are_named(rov):
+    with pytest.raises(rda.ConfigurationError, match="executor"):
+        robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 10, nominal=False, executor=object())
+    with pytest.raises(rda.ConfigurationError, match="chunk_size"):
+        robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 10, nominal=False, chunk_size=0)
