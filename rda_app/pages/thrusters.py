@@ -68,17 +68,17 @@ class ThrustersPage(pn.viewable.Viewer):
         self.parameter_set = pn.widgets.Select(
             name="Parameter set", options={v: k for k, v in tm.PARAMETER_SETS.items()}, value="rrc_rov2",
             sizing_mode="stretch_width", css_classes=["rda-thr-set"])
-        self.model_choice = pn.widgets.CheckBoxGroup(name="Models", options=[], value=[], inline=False,
+        self.model_choice = pn.widgets.CheckBoxGroup(label="Models", options=[], value=[], inline=False,
                                                      css_classes=["rda-thr-models"])
-        self.edit_model = pn.widgets.Select(name="Edit the parameters of", options=[], sizing_mode="stretch_width",
+        self.edit_model = pn.widgets.Select(label="Edit the parameters of", options=[], sizing_mode="stretch_width",
                                             css_classes=["rda-thr-edit-model"])
-        self.fraction = pn.widgets.FloatInput(name="Step command [% of range]", value=80.0, step=5.0, width=120,
+        self.fraction = pn.widgets.FloatInput(label="Command [% of range]", value=80.0, step=5.0, width=150,
                                               css_classes=["rda-thr-fraction"])
-        self.u_a = pn.widgets.FloatInput(name="Advance speed u_a [m/s]", value=0.0, step=0.1, width=120,
+        self.u_a = pn.widgets.FloatInput(label="u_a [m/s]", value=0.0, step=0.1, width=110,
                                          css_classes=["rda-thr-ua"])
-        self.t_final = pn.widgets.FloatInput(name="Duration [s]", value=0.5, step=0.1, width=90,
+        self.t_final = pn.widgets.FloatInput(label="Duration [s]", value=0.5, step=0.1, width=110,
                                              css_classes=["rda-thr-tfinal"])
-        self.reset = pn.widgets.Button(name="Reset parameters", color="light", css_classes=["rda-thr-reset"])
+        self.reset = pn.widgets.Button(label="Reset parameters", color="light", css_classes=["rda-thr-reset"])
         self.param_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-thr-params"])
         self.sources = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
         self.alert = Message(kind="danger", css_classes=["rda-thr-error"])
@@ -151,7 +151,7 @@ class ThrustersPage(pn.viewable.Viewer):
         edits = self.edits.get(name, {})
         rows, self.inputs = [], {}
         for r in tm.parameter_rows(th0, self.parameter_set.value):
-            box = pn.widgets.FloatInput(name=f"{r.name} [{r.unit}]", value=edits.get(r.name, r.default), width=150,
+            box = pn.widgets.FloatInput(label=f"{r.name} [{r.unit}]", value=edits.get(r.name, r.default), width=170,
                                         css_classes=["rda-thr-param", f"rda-thr-param-{r.name}"],
                                         stylesheets=[INVALID_CSS])
             box.param.watch(partial(self._on_param, r.name), "value")
@@ -352,6 +352,8 @@ class ThrustersPage(pn.viewable.Viewer):
             title("Thrusters"), self.parameter_set,
             pn.pane.HTML("<small>Models (overlaid)</small>", margin=(0, 5)), self.model_choice, self.note,
             title("Step"), pn.Row(self.fraction, self.u_a, self.t_final),
+            pn.pane.HTML("<small>From rest, a constant command (a fraction of each model's range: volts, N m "
+                         "or rev/s) at a fixed advance speed u_a.</small>", margin=(0, 5)),
             title("Parameters"), self.edit_model, self.sources, self.param_box, self.reset,
             title("Export"), pn.Row(self.dl_csv, self.dl_toml), width=440)
         main = pn.Column(self.alert, self.status, self.tabs, sizing_mode="stretch_width")

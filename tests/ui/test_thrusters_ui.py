@@ -1,0 +1,87 @@
+"""Thrusters page in a real browser: a step response redrawn after a change, a bad constant refused, screenshots.
+
+Uses the shared ``open_app`` fixture (tests/ui/conftest.py: the README's ``panel serve`` on a free port,
+Debian's chromium, fails on console errors).  Waits for events (data in the browser's Bokeh source, the
+status line's ``data-runs``), never fixed sleeps.
+"""
+
+import numpy as np
+import pytest
+from test_browser import shot
+
+import rda_core as rda
+
+pytestmark = pytest.mark.browser
+
+
+def column(page, col, name="rda-thrusters-response"):
+    return page.evaluate("([name, col]) => { const s = Bokeh.documents[0].get_model_by_name(name);"
+                         " return s && s.data[col] ? Array.from(s.data[col]) : null }", [name, col])
+
+
+def wait_runs(page, n, timeout=60_000):
+    page.locator(f".rda-thr-status[data-runs='{n}']").wait_for(timeout=timeout)
+
+
+def wait_changed(page, col, before, timeout=30_000):
+    page.wait_for_function(
+        "([col, before]) => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-response');"
+        " const v = s && s.data[col]; if (!v || v.length === 0) return false;"
+        " if (v.length !== before.length) return true;"
+        " for (let i = 0; i < v.length; i += 5) { if (v[i] !== before[i]) return true } return false }",
+        arg=[col, before], timeout=timeout)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+
+def enter(page, css, value):
+    box = page.locator(f"{css} input").first
+    box.fill(str(value))
+    box.press("Enter")
+
+
+@pytest.fixture
+def thrusters(open_app):
+    page = open_app("?page=thrusters")
+    page.set_viewport_size({"width": 1440, "height": 1200})
+    wait_runs(page, 1, timeout=90_000)
+    page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-response');"
+                           " return s && s.data.t && s.data.t.length > 0 }", timeout=60_000)
+    return page
+
+
+def test_step_response_follows_the_command_and_a_bad_value_is_refused(thrusters):
+    page = thrusters
+    before = column(page, "ambient_flow__T")
+    assert before[-1] > 40.0
+    enter(page, ".rda-thr-fraction", 40)
+    wait_changed(page, "ambient_flow__T", before)
+    wait_runs(page, 2)
+    th = rda.thrusters.model("ambient_flow").default_for("rrc_rov2", command="physical")
+    r = th.response(0.4 * th.input_limits[0, 1], t_final=0.5, u_a=0.0, n_points=201)
+    np.testing.assert_allclose(column(page, "ambient_flow__T"), r["T"], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(column(page, "t"), r["t"], rtol=1e-12)
+    # the plot's canvas is on the page
+    assert page.locator(".bk-Canvas, canvas").count() > 0
+    # a bad constant of the edited model (axial_flow): named, marked, nothing run
+    shown = column(page, "axial_flow__T")
+    enter(page, ".rda-thr-param-R", -1)
+    alert = page.locator(".rda-thr-error .rda-message")
+    alert.get_by_text("R must be > 0", exact=False).wait_for(timeout=30_000)
+    assert "axial_flow" in alert.inner_text()
+    page.locator(".rda-thr-param-R.rda-invalid").wait_for(timeout=10_000)
+    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=10_000)
+    assert column(page, "axial_flow__T") == shown
+    enter(page, ".rda-thr-param-R", 0.5)
+    wait_runs(page, 3)
+    page.locator(".rda-thr-param-R.rda-invalid").wait_for(state="detached", timeout=10_000)
+
+
+@pytest.mark.parametrize("width", [1280, 1440, 1920])
+def test_screenshots(thrusters, width):
+    page = thrusters
+    page.set_viewport_size({"width": width, "height": 1200})
+    shot(page, f"thrusters-{width}")
+    page.locator(".bk-tab", has_text="Steady thrust").first.click()
+    page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
+                           " return s && s.data.u_a && s.data.u_a.length > 0 }", timeout=60_000)
+    shot(page, f"thrusters-steady-{width}")
