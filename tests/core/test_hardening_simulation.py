@@ -1,7 +1,7 @@
 """Issue 13.5 for simulation, linearisation and analysis arguments: every bad argument gives an
 RDAError naming the argument and the reason within a second.
 
-A case still marked ``xfail`` names what is left to fix in its reason (strict=False).
+Every case the tester found is refused by name, within a second.
 """
 
 import math
@@ -16,9 +16,6 @@ from hypothesis import strategies as st
 import rda_core as rda
 from rda_core.errors import RDAError
 
-#: simulate(max_step=1e-300) integrates 1e300 steps: simulation.py bounds dt (MAX_STEPS) but not max_step
-MAX_STEP_HANGS = pytest.mark.xfail(reason="simulation.py: a tiny max_step (1e-300) runs until cut off; it needs "
-                                          "a lower bound like dt's t_final / MAX_STEPS", strict=False)
 NAN = float("nan")
 
 
@@ -105,7 +102,7 @@ SIM_MORE = [  # reached the engine or scipy unchecked before the redesign (the l
     ("t_eval", dict(t_eval=[0.0, NAN])),           # accepted
     ("progress", dict(progress=5)),                # TypeError
     ("cancel", dict(cancel=5)),                    # AttributeError
-    pytest.param("max_step", dict(max_step=1e-300), marks=MAX_STEP_HANGS),   # hangs
+    ("max_step", dict(max_step=1e-300)),
 ]
 
 
@@ -144,7 +141,6 @@ _ARGS = {
 }
 
 
-@MAX_STEP_HANGS
 @settings(max_examples=25, deadline=None, phases=[Phase.explicit, Phase.generate],
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(sorted(_ARGS)).flatmap(lambda k: st.tuples(st.just(k), _ARGS[k])))
