@@ -65,8 +65,8 @@ class ThrustersPage(pn.viewable.Viewer):
         self._bases = {}
         self.edits = {}              # model -> {parameter: value} of the current parameter set
         self.steady = None
-        self.parameter_set = pn.widgets.Select(
-            name="Parameter set", options={v: k for k, v in tm.PARAMETER_SETS.items()}, value="rrc_rov2",
+        self.parameter_set = pn.widgets.Select(label="Parameter set",
+            options={v: k for k, v in tm.PARAMETER_SETS.items()}, value="rrc_rov2",
             sizing_mode="stretch_width", css_classes=["rda-thr-set"])
         self.model_choice = pn.widgets.CheckBoxGroup(label="Models", options=[], value=[], inline=False,
                                                      css_classes=["rda-thr-models"])
