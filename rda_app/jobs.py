@@ -1,24 +1,58 @@
-"""Running core work off the event loop, with progress and cancel.
+"""The app's one runner for long work: a bounded pool of worker processes per server.
 
-Why a process and not a thread: the core's right-hand sides are Python code,
-so a simulation in a worker *thread* holds the GIL and slows every other
-session of the server (measured: a 20 ms run in one session took 4 s while
-another session ran a long RK4 job).  Each job therefore runs in its own
-short-lived process, forked from a ``forkserver`` that has ``rda_core``
-preloaded (a few ms to start on Linux; ``spawn`` elsewhere).  The page's
-callback awaits it on the event loop (``asyncio``), so the page stays live.
+Every computation that can take more than a moment (a simulation, a tether
+sweep, an analysis, auto-tuning, robustness, an identification sweep, the
+check of an uploaded file) runs as a :class:`Job`:
 
-The worker writes its progress into a shared float and watches a shared
-cancel flag (what ``rda.simulate(progress=..., cancel=...)`` expects); the
-UI reads the float from the event loop, so no widget is ever touched from
-another thread or process.  A job that ignores Cancel is terminated after
-:data:`CANCEL_GRACE` seconds.
+* **In a worker process**, never in a thread or on the event loop: the core's
+  right-hand sides are Python code, so work in a *thread* holds the GIL and
+  slows every other session of the server (measured: a 20 ms run in one
+  session took 4 s while another session ran a long RK4 job).  Each job gets
+  a fresh process forked from a ``forkserver`` that has ``rda_core``
+  preloaded (a few ms to start on Linux; ``spawn`` elsewhere), so the memory
+  a job used goes back to the system when it ends.  Workers run at a lower
+  CPU priority (:data:`WORKER_NICE`) than the server, which keeps answering
+  every session while they compute.
+* **From one bounded pool per server**: at most :data:`MAX_WORKERS` jobs run
+  at once (``RDA_MAX_WORKERS``, default: the number of CPUs).  The others wait
+  in a first-come first-served queue; ``on_queue(position)`` tells the page
+  its place (1 = next).  At most :data:`MAX_QUEUE` jobs wait
+  (``RDA_MAX_QUEUE``, default 64); beyond that a job is refused with a
+  message (:class:`JobRefused`).
+* **Checked up front**: a request the core would refuse (``t_final`` outside
+  ``rda_core``'s accepted range, e.g. a duration of 1e-300 s) is refused
+  before it is queued (:class:`JobRefused`, the core's message).
+* **With a wall-clock limit per kind** (:data:`LIMITS`, seconds of running,
+  not of waiting; ``RDA_JOB_LIMITS="simulation=300,tune=1800"`` overrides
+  them): a job that runs longer is stopped with :class:`JobTimeout`, whose
+  message names the limit.  Nothing is stopped silently.
+* **Progress and cancel**: the worker writes its progress into a shared float
+  and watches a shared cancel flag (what ``rda.simulate(progress=...,
+  cancel=...)`` expects); the page reads them from the event loop, so no
+  widget is ever touched from another thread or process.  A job that ignores
+  Cancel is terminated after :data:`CANCEL_GRACE` seconds.
+* **Tied to its browser session**: a job started by a session is cancelled
+  when that session is destroyed (``pn.state.on_session_destroyed``: the tab
+  was closed and the server dropped the session).
+* **Tied to the server**: a worker exits when the server dies, even by
+  ``SIGKILL``.  The forkserver exits when the server's end of its pipe
+  closes; each worker asks Linux to kill it when its parent dies
+  (``prctl(PR_SET_PDEATHSIG, SIGKILL)``) and also polls, every
+  :data:`PARENT_POLL` seconds, that its parent is unchanged and the server
+  alive (the portable fallback).
+
+:class:`rda_app.components.job_panel.JobPanel` is the page side: a button,
+Cancel, a progress bar, the status line and the message.
 """
 
 import asyncio
+import itertools
 import logging
 import multiprocessing
+import os
+import signal
 import sys
+import threading
 import time
 import traceback
 
@@ -35,20 +69,213 @@ LOG = logging.getLogger("rda_app")
 PRELOAD = ["panel.command", "rda_app.runner"]
 #: seconds a cancelled worker gets to stop by itself before it is terminated
 CANCEL_GRACE = 2.0
+#: niceness added to every worker (the server's event loop keeps priority)
+WORKER_NICE = 10
+#: seconds between a worker's checks that the server is still alive
+PARENT_POLL = 0.5
+
+
+def _env_int(name, default, low=1):
+    raw = os.environ.get(name, "")
+    try:
+        value = int(raw) if raw.strip() else default
+    except ValueError:
+        LOG.warning("%s=%r is not an integer; using %s", name, raw, default)
+        value = default
+    return max(low, value)
+
+
+#: most jobs running at once in this server (``RDA_MAX_WORKERS``, default: the CPU count)
+MAX_WORKERS = _env_int("RDA_MAX_WORKERS", os.cpu_count() or 1)
+#: most jobs waiting for a worker (``RDA_MAX_QUEUE``, default 64); more are refused
+MAX_QUEUE = _env_int("RDA_MAX_QUEUE", 64, low=0)
+
+#: Wall-clock limit of one job's run [s], by kind (waiting in the queue does not count).
+LIMITS = {
+    "simulation": 600.0,      # Simulate page: one rda.simulate
+    "analysis": 120.0,        # Analysis page: rda.linearize + rda.analysis.analyse
+    "tether": 300.0,          # Vehicle designer: tether offset sweep and fits
+    "identification": 900.0,  # Identification page: the sine-correlation sweep
+    "tune": 900.0,            # Controller tuner: rda.tuning.tune
+    "robustness": 900.0,      # Controller tuner: Monte Carlo or worst case
+    "response": 60.0,         # Controller tuner: the live response of the sliders
+    "vehicle_file": 20.0,     # checking an uploaded vehicle file
+}
+#: limit of a kind not in LIMITS [s]
+DEFAULT_LIMIT = 600.0
+
+
+def _limits_from_env():
+    for item in os.environ.get("RDA_JOB_LIMITS", "").split(","):
+        kind, _, seconds = item.partition("=")
+        if not kind.strip():
+            continue
+        try:
+            value = float(seconds)
+        except ValueError:
+            LOG.warning("RDA_JOB_LIMITS: %r is not kind=seconds; ignored", item)
+            continue
+        if value > 0:
+            LIMITS[kind.strip()] = value
+
+
+_limits_from_env()
+
+
+def limit(kind):
+    """The wall-clock limit [s] of a job of ``kind``."""
+    return LIMITS.get(kind, DEFAULT_LIMIT)
 
 
 class JobFailed(rda.RDAError, ValueError):
     """The work raised an :class:`rda_core.RDAError`; the message is the worker's (field and reason)."""
 
 
+class JobRefused(JobFailed):
+    """The job was not started: its request is invalid, or the queue is full; the message says which."""
+
+
 class JobTimeout(JobFailed):
-    """The work took longer than the time the caller allowed; the worker was stopped."""
+    """The work ran longer than its kind's limit (:data:`LIMITS`); the worker was stopped."""
 
 
 class JobCrashed(InternalError):
     """The work failed unexpectedly (a bug, or the worker died); logged under ``reference``."""
 
 
+# ---------------------------------------------------------------------- the pool
+class Pool:
+    """The server's bounded set of worker slots and the queue in front of it.
+
+    One per server process (:func:`pool`).  A slot is held from the moment a
+    job is admitted until its worker process has ended.
+    """
+
+    def __init__(self, max_workers=None, max_queue=None):
+        self.max_workers = max_workers or MAX_WORKERS
+        self.max_queue = MAX_QUEUE if max_queue is None else max_queue
+        self._lock = threading.Lock()
+        self._running = []
+        self._waiting = []
+        self._sessions = {}
+        #: most jobs that ever ran at once (for tests and the log)
+        self.peak = 0
+
+    # -- admission
+    def enqueue(self, job):
+        """Put ``job`` in the queue; raises :class:`JobRefused` when the queue is full."""
+        with self._lock:
+            self._promote()
+            if len(self._running) >= self.max_workers and len(self._waiting) >= self.max_queue:
+                raise JobRefused(f"the server is busy: {len(self._running)} jobs running and "
+                                 f"{len(self._waiting)} waiting (RDA_MAX_QUEUE = {self.max_queue}); "
+                                 "try again in a moment")
+            self._waiting.append(job)
+            self._promote()
+            if job.session is not None:
+                self._sessions.setdefault(job.session, set()).add(job)
+
+    def position(self, job):
+        """0 when ``job`` holds a worker slot, else its place in the queue (1 = next)."""
+        with self._lock:
+            self._promote()
+            if job in self._running:
+                return 0
+            return self._waiting.index(job) + 1
+
+    def release(self, job):
+        """``job`` is over (ran, failed, was cancelled or never started): free its place."""
+        with self._lock:
+            if job in self._running:
+                self._running.remove(job)
+            if job in self._waiting:
+                self._waiting.remove(job)
+            jobs = self._sessions.get(job.session)
+            if jobs is not None:
+                jobs.discard(job)
+                if not jobs:
+                    del self._sessions[job.session]
+            self._promote()
+
+    def _promote(self):
+        while self._waiting and len(self._running) < self.max_workers:
+            self._running.append(self._waiting.pop(0))
+        self.peak = max(self.peak, len(self._running))
+
+    # -- state
+    @property
+    def running(self):
+        """Jobs holding a worker slot now."""
+        with self._lock:
+            return list(self._running)
+
+    @property
+    def waiting(self):
+        """Jobs in the queue, first one first."""
+        with self._lock:
+            return list(self._waiting)
+
+    def session_jobs(self, session):
+        """The queued or running jobs of a browser session (its id)."""
+        with self._lock:
+            return set(self._sessions.get(session, ()))
+
+    def cancel_session(self, session, reason="the browser session was closed"):
+        """Cancel every job of ``session``; returns how many."""
+        jobs = self.session_jobs(session)
+        for job in jobs:
+            job.stop(reason)
+        if jobs:
+            LOG.info("cancelled %d job(s) of session %s: %s", len(jobs), session, reason)
+        return len(jobs)
+
+
+_POOL = None
+_POOL_PID = None
+_POOL_LOCK = threading.Lock()
+
+
+def pool():
+    """This server's :class:`Pool` (created on first use, one per process)."""
+    global _POOL, _POOL_PID
+    with _POOL_LOCK:
+        if _POOL is None or _POOL_PID != os.getpid():
+            _POOL, _POOL_PID = Pool(), os.getpid()
+        return _POOL
+
+
+def set_max_workers(n):
+    """Change this server's maximum of jobs running at once (tests, embedding)."""
+    pool().max_workers = max(1, int(n))
+
+
+# ---------------------------------------------------------------------- sessions
+_WATCHED = set()
+
+
+def _session_destroyed(session_context):
+    _WATCHED.discard(session_context.id)
+    pool().cancel_session(session_context.id)
+
+
+def _current_session():
+    """The id of the browser session running this callback (registering the cancel hook), or None."""
+    try:
+        import panel as pn
+    except ImportError:  # pragma: no cover - panel is a dependency
+        return None
+    doc = pn.state.curdoc
+    context = getattr(doc, "session_context", None) if doc is not None else None
+    if context is None:
+        return None
+    sid = context.id
+    if sid not in _WATCHED:
+        _WATCHED.add(sid)
+        pn.state.on_session_destroyed(_session_destroyed)
+    return sid
+
+
+# ---------------------------------------------------------------------- workers
 def _context():
     if sys.platform.startswith("linux"):
         ctx = multiprocessing.get_context("forkserver")
@@ -65,12 +292,54 @@ def warm_up():
         forkserver.ensure_running()
 
 
-def _worker(target, args, conn, progress, cancel):
+def _alive(pid):
+    """True when process ``pid`` exists and is not a zombie."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except (OSError, IndexError):
+        return True
+
+
+def _die_with_parent(server_pid):
+    """Make this worker exit when its parent (the forkserver) or the server dies."""
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+
+    def watch():
+        while True:
+            if os.getppid() != parent or not _alive(server_pid):
+                os._exit(70)
+            time.sleep(PARENT_POLL)
+    if os.getppid() != parent or not _alive(server_pid):  # died before prctl took effect
+        os._exit(70)
+    threading.Thread(target=watch, name="rda-parent-watch", daemon=True).start()
+
+
+def _worker(target, args, conn, progress, cancel, server_pid):
     """Body of the worker process.
 
     Runs ``target(*args, report, cancel)``, an iterator of results, sending
     each as it is produced, then the outcome.
     """
+    _die_with_parent(server_pid)
+    try:
+        os.nice(WORKER_NICE)
+    except (OSError, AttributeError):
+        pass
+
     def report(fraction):
         progress.value = float(fraction)
     try:
@@ -105,20 +374,81 @@ def _exit_reason(code):
     return f"exit code {code}"
 
 
+def check_request(args):
+    """Refuse up front what the core would refuse: every argument with a ``t_final`` is checked
+    against rda_core's accepted range (``rda_core.simulation.MIN_T_FINAL`` .. ``MAX_T_FINAL``)."""
+    from rda_core import arguments
+    from rda_core.simulation import MAX_T_FINAL, MIN_T_FINAL
+    for arg in args:
+        t_final = getattr(arg, "t_final", None)
+        if t_final is not None and not isinstance(arg, type):
+            arguments.real("t_final", t_final, low=MIN_T_FINAL, high=MAX_T_FINAL, unit="s")
+
+
+_IDS = itertools.count(1)
+
+
 class Job:
-    """One run of a long computation in a worker process.
+    """One run of a long computation in a worker process of the server's pool.
+
+    Parameters
+    ----------
+    kind : str
+        What the job is (a key of :data:`LIMITS`): sets its wall-clock limit.
+    session : str, optional
+        The browser session it belongs to; by default the current one (in a
+        server), whose end cancels the job.
 
     Attributes
     ----------
     cancel : multiprocessing.Event
         Set it (e.g. from a Cancel button) to stop the work; the core raises
         :class:`rda_core.SimulationCancelled`, re-raised here.
+    state : str
+        ``"new"``, ``"queued"``, ``"running"``, ``"done"``, ``"failed"`` or ``"cancelled"``.
+    position : int
+        Place in the queue while queued (1 = next), 0 once running.
+    reason : str
+        Why the job was stopped by the server (e.g. its session closed), else "".
+    pid : int or None
+        The worker's process id while it runs.
     """
 
-    def __init__(self):
+    def __init__(self, kind="default", session=None):
+        self.kind = kind
+        self.id = next(_IDS)
+        self.session = session if session is not None else _current_session()
         self._ctx = _context()
         self.cancel = self._ctx.Event()
         self._progress = self._ctx.Value("d", 0.0, lock=False)
+        self.state = "new"
+        self.position = None
+        self.reason = ""
+        self.pid = None
+
+    def __repr__(self):
+        return f"<Job {self.id} {self.kind} {self.state}>"
+
+    @property
+    def limit(self):
+        """This job's wall-clock limit [s]."""
+        return limit(self.kind)
+
+    @property
+    def fraction(self):
+        """Last progress reported by the work, 0..1."""
+        return self._progress.value
+
+    def stop(self, reason=""):
+        """Cancel the job (queued or running), recording why."""
+        if reason and not self.reason:
+            self.reason = reason
+        self.cancel.set()
+
+    def _cancelled(self, what):
+        if self.reason:
+            return rda.SimulationCancelled(f"{what}: {self.reason}")
+        return rda.SimulationCancelled(what)
 
     @staticmethod
     def _died(proc):
@@ -127,13 +457,9 @@ class Job:
                   _exit_reason(proc.exitcode))
         return JobCrashed(ref, f"the worker process stopped unexpectedly ({_exit_reason(proc.exitcode)})")
 
-    @property
-    def fraction(self):
-        """Last progress reported by the work, 0..1."""
-        return self._progress.value
-
-    async def run(self, target, args=(), on_part=None, on_progress=None, poll=0.02, timeout=None):
-        """Run ``target(*args, report, cancel)`` in a worker process.
+    async def run(self, target, args=(), on_part=None, on_progress=None, poll=0.02, timeout=None,
+                  on_queue=None, check=check_request):
+        """Run ``target(*args, report, cancel)`` in a worker process of the pool.
 
         Parameters
         ----------
@@ -149,7 +475,13 @@ class Job:
         poll : float
             Refresh period [s].
         timeout : float, optional
-            Stop the worker and raise :class:`JobTimeout` after this many seconds.
+            Wall-clock limit of the run [s]; default: the kind's (:data:`LIMITS`).
+        on_queue : callable, optional
+            Called on the event loop with the queue position when it changes
+            (1 = next; 0 when the job starts).
+        check : callable, optional
+            ``check(args)`` before queueing; an RDAError refuses the job
+            (default :func:`check_request`).
 
         Returns
         -------
@@ -159,17 +491,63 @@ class Job:
         Raises
         ------
         rda_core.SimulationCancelled
+            Cancelled (Cancel, or the session closed), while queued or running.
+        JobRefused
+            The request is invalid, or the queue is full; never started.
         JobFailed
             The work raised an RDAError; the message names the field and the reason.
         JobTimeout
-            ``timeout`` passed.
+            The kind's wall-clock limit (or ``timeout``) passed.
         JobCrashed
             Anything else (logged with its traceback under the reference id).
         """
+        if check is not None:
+            try:
+                check(args)
+            except rda.RDAError as exc:
+                self.state = "failed"
+                raise JobRefused(str(exc)) from None
+        limit_s = self.limit if timeout is None else float(timeout)
+        workers = pool()
+        workers.enqueue(self)
+        self.state = "queued"
+        try:
+            await self._wait_for_slot(workers, on_queue, poll)
+            self.state = "running"
+            parts = await self._run(target, args, on_part, on_progress, poll, limit_s)
+        except rda.SimulationCancelled:
+            self.state = "cancelled"
+            raise
+        except BaseException:
+            self.state = "failed"
+            raise
+        finally:
+            self.pid = None
+            workers.release(self)
+        self.state = "done"
+        return parts
+
+    async def _wait_for_slot(self, workers, on_queue, poll):
+        while True:
+            position = workers.position(self)
+            if position != self.position:
+                self.position = position
+                if on_queue is not None:
+                    on_queue(position)
+            if position == 0:
+                return
+            if self.cancel.is_set():
+                raise self._cancelled("cancelled while waiting for a worker")
+            await asyncio.sleep(poll)
+
+    async def _run(self, target, args, on_part, on_progress, poll, limit_s):
+        if self.cancel.is_set():
+            raise self._cancelled("cancelled before it started")
         recv, send = self._ctx.Pipe(duplex=False)
-        proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel),
-                                 daemon=True)
+        proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel,
+                                                       os.getpid()), daemon=True)
         await asyncio.to_thread(proc.start)
+        self.pid = proc.pid
         send.close()
         parts = []
         cancelled_at = None
@@ -181,6 +559,8 @@ class Job:
                         status, payload = await asyncio.to_thread(recv.recv)
                     except EOFError:  # the worker died before it could report (e.g. at start-up)
                         proc.join(1.0)
+                        if self.cancel.is_set():
+                            raise self._cancelled("cancelled (worker terminated)") from None
                         raise self._died(proc) from None
                     if status != "part":
                         break
@@ -190,24 +570,28 @@ class Job:
                     continue
                 if not proc.is_alive() and not recv.poll():
                     raise self._died(proc)
-                if timeout is not None and time.monotonic() - started > timeout:
-                    raise JobTimeout(f"took longer than {timeout:g} s and was stopped")
+                if time.monotonic() - started > limit_s:
+                    raise JobTimeout(f"took longer than {limit_s:g} s, the limit for a {self.kind} job "
+                                     "on this server, and was stopped")
                 if self.cancel.is_set():
                     cancelled_at = cancelled_at or time.monotonic()
                     if time.monotonic() - cancelled_at > CANCEL_GRACE:
-                        raise rda.SimulationCancelled("cancelled (worker terminated)")
+                        raise self._cancelled("cancelled (worker terminated)")
                 if on_progress is not None:
                     on_progress(self.fraction)
                 await asyncio.sleep(poll)
         finally:
             recv.close()
             if proc.is_alive():
-                proc.join(0.5)
+                await asyncio.to_thread(proc.join, 0.5)
             if proc.is_alive():
                 proc.terminate()
-                proc.join(1.0)
+                await asyncio.to_thread(proc.join, 1.0)
+            if proc.is_alive():
+                proc.kill()
+                await asyncio.to_thread(proc.join, 1.0)
         if status == "cancelled":
-            raise rda.SimulationCancelled(payload)
+            raise self._cancelled(payload)
         if status == "error":
             raise JobFailed(payload)
         if status == "internal":

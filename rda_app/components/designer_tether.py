@@ -121,7 +121,7 @@ class TetherSection(pn.viewable.Viewer):
             return
         await run_locked(self._set_running, True)
         try:
-            parts = await jobs.Job().run(sweep_job, args)
+            parts = await jobs.Job("tether").run(sweep_job, args)
         except Exception as exc:  # noqa: BLE001
             await run_locked(self._fail, describe("Tether sweep", exc))
             return

@@ -1,12 +1,13 @@
 """The Analysis page: linearise a plant and show the linear MIMO dashboard.
 
 Everything numeric comes from ``rda_core`` (``rda.linearize`` and
-``rda.analysis.analyse``); this page collects the choices, runs the work off
-the event loop and lays out the figures of
+``rda.analysis.analyse``); this page collects the choices, runs the work as
+an ``"analysis"`` job in a worker process (:mod:`rda_app.jobs`, through
+:class:`rda_app.components.job_panel.JobPanel`) and lays out the figures of
 :mod:`rda_app.components.analysis_plots`.
 """
 
-import asyncio
+import dataclasses
 import io
 import time
 
@@ -21,7 +22,9 @@ from bokeh.resources import INLINE
 import rda_core as rda
 from rda_app.components import analysis_plots as ap
 from rda_app.components.errors import describe
+from rda_app.components.job_panel import JobPanel
 from rda_app.components.vehicle_picker import VehiclePicker
+from rda_app.document import run_locked
 
 #: every plant kind and its label (the page offers only those of rda.analysis.plant_kinds(vehicle))
 PLANTS = {label: kind for kind, label in rda.analysis.plants.PLANT_LABELS.items()}
@@ -43,6 +46,30 @@ def compute(vehicle, kind, point, surge_speed):
     return dash, time.perf_counter() - start
 
 
+def _pack(dash):
+    """The dashboard in picklable form (python-control's StateSpace holds lambdas): its system as arrays."""
+    sys = dash.sys
+    system = {"A": sys.A, "B": sys.B, "C": sys.C, "D": sys.D, "inputs": list(sys.input_labels),
+              "outputs": list(sys.output_labels), "states": list(sys.state_labels), "name": sys.name}
+    return dataclasses.replace(dash, sys=None), system
+
+
+def _unpack(packed):
+    """The dashboard of :func:`_pack`, its StateSpace rebuilt (``control.ss``)."""
+    import control as ct
+    dash, s = packed
+    sys = ct.ss(s["A"], s["B"], s["C"], s["D"], inputs=s["inputs"], outputs=s["outputs"], states=s["states"],
+                name=s["name"])
+    return dataclasses.replace(dash, sys=sys)
+
+
+def analysis_job(source, kind, point, surge_speed, report=None, cancel=None):
+    """Worker: load the vehicle (a :class:`rda_app.runner.VehicleSource`), linearise and analyse;
+    yields (packed dashboard, seconds)."""
+    dash, seconds = compute(source.load(), kind, point, surge_speed)
+    yield _pack(dash), seconds
+
+
 def _grid(figs):
     return None if figs is None else gridplot(figs, ncols=4)
 
@@ -61,13 +88,14 @@ class AnalysisPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.picker = VehiclePicker()
-        self.plant = pn.widgets.Select(name="Plant", options=PLANTS, value="thrusters")
-        self.point = pn.widgets.Select(name="Operating point", options=POINTS, value="default")
-        self.speed = pn.widgets.FloatInput(name="Surge speed u [m/s]", value=0.3, step=0.1, start=-5, end=5)
-        self.button = pn.widgets.Button(name="Analyse", button_type="primary", css_classes=["rda-analyse"])
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["rda-analysis-error"])
-        self.status = pn.pane.HTML('<span class="rda-status">Choose a plant and press Analyse.</span>')
+        self.plant = pn.widgets.Select(label="Plant", options=PLANTS, value="thrusters")
+        self.point = pn.widgets.Select(label="Operating point", options=POINTS, value="default")
+        self.speed = pn.widgets.FloatInput(label="Surge speed u [m/s]", value=0.3, step=0.1, start=-5, end=5)
+        self.job = JobPanel("Analyse", "analysis", prefix="rda-analysis", what="Analysis",
+                            idle="Choose a plant and press Analyse.", button_css=["rda-analyse"])
+        self.button = self.job.button
+        self.alert = self.job.message
+        self.status = pn.pane.HTML('<span class="rda-status"></span>')
         self.report = pn.widgets.FileDownload(callback=self._report, filename="rda_analysis.html",
                                               label="Download HTML report", disabled=True,
                                               css_classes=["rda-report"])
@@ -106,20 +134,23 @@ class AnalysisPage(pn.viewable.Viewer):
         self.point.value = keep
         self.speed.visible = keep == "surge"
 
+    def spec(self):
+        """The job's arguments: (vehicle source, plant kind, operating point, surge speed)."""
+        return (self.picker.source, self.plant.value, self.point.value, self.speed.value)
+
     async def run(self, event=None):
-        """Linearise and analyse off the event loop; errors leave the last dashboard in place."""
-        self.button.disabled = True
-        try:
-            dash, seconds = await asyncio.to_thread(
-                compute, self.picker.vehicle, self.plant.value, self.point.value, self.speed.value)
-        except Exception as exc:  # noqa: BLE001 - shown to the user, field named
-            self.alert.object = describe("Analysis", exc)
-            self.alert.visible = True
+        """Linearise and analyse in a worker process; errors leave the last dashboard in place."""
+        if self.job.running:
             return
-        finally:
-            self.button.disabled = False
-        self.alert.visible = False
-        self.show(dash, seconds)
+        try:
+            args = await run_locked(self.spec)
+        except Exception as exc:  # noqa: BLE001 - shown to the user, field named
+            await run_locked(self.job.fail, describe("Analysis", exc))
+            return
+        parts = await self.job.run(analysis_job, args)
+        if parts:
+            packed, seconds = parts[0]
+            await run_locked(self.show, _unpack(packed), seconds)
 
     def show(self, dash, seconds=0.0):
         """Lay out the dashboard's figures and tables."""
@@ -195,7 +226,7 @@ class AnalysisPage(pn.viewable.Viewer):
         return io.StringIO(self.report_html()) if self.dashboard is not None else None
 
     def __panel__(self):
-        controls = pn.Column("## Analysis", self.picker, self.plant, self.point, self.speed, self.button,
-                             self.alert, self.report, self.csv, self.json, width=340)
+        controls = pn.Column("## Analysis", self.picker, self.plant, self.point, self.speed, self.job,
+                             self.report, self.csv, self.json, width=340)
         return pn.Row(controls, pn.Column(self.status, self.body, sizing_mode="stretch_width"),
                       sizing_mode="stretch_width")
