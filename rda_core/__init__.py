@@ -32,6 +32,8 @@ _LAZY = {
     "design": ("rda_core.design", None),
     "tuning": ("rda_core.tuning", None),
     "robustness": ("rda_core.robustness", None),
+    "sweep": ("rda_core.sweep", None),
+    "executors": ("rda_core.executors", None),
     "linearize": ("rda_core.linear", "linearize"),
     "find_trim": ("rda_core.linear", "find_trim"),
     "Linearization": ("rda_core.linear", "Linearization"),
@@ -50,7 +52,8 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["analysis", "control", "design", "kinematics", "thrusters", "vehicles", "tuning", "robustness",
+__all__ = ["analysis", "control", "design", "kinematics", "thrusters", "vehicles", "tuning", "robustness", "sweep",
+           "executors",
            "Plant", "simulate", "build_plant", "linearize", "find_trim", "Linearization", "SimulationResult",
            "DEFAULT_METHOD", "METHODS", "Current", "RDAError", "VehicleFileError", "SingularityError",
            "SimulationError", "SimulationCancelled", "ConfigurationError", "__version__"]

@@ -198,53 +198,74 @@ def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201
     -------
     BatchResult
     """
-    import time
-
     veh = samples.vehicle
     acts = veh.default_actuators() if actuators == "default" else actuators
     eta_d = np.asarray(setpoint, dtype=float).reshape(6)
     P = samples.parameters(eta_d)
     plant = Plant(UncertainVehicle(veh, P[0]), actuators=acts, controller=controller)
+    if dt is None:
+        dt = _default_step(samples, plant.stiff_rates, plant)
+    _, pa, pd, pc = plant.parameters()
+    return integrate_rows(plant, (P, pa, pd, pc), eta_d[None, :], t_final, dt, n_points, cancel, progress)
+
+
+def integrate_rows(plant, parameters, R, t_final, dt, n_points=201, cancel=None, progress=None):
+    """Integrate one plant structure over rows of parameter sets and plant inputs (compiled ETDRK4).
+
+    Parameters
+    ----------
+    plant : Plant
+        Gives the structure (its kernels), the initial state and the limits.
+    parameters : tuple of ndarray
+        ``(PV, PA, PD, PC)``, each (N or 1, n_p): one parameter set per row, or one for all.
+    R : ndarray (N or 1, n_r)
+        The plant input (set point) per row, constant in time.
+    t_final, dt : float  [s]
+    n_points : int  output times (evenly spaced)
+    cancel, progress : optional
+
+    Returns
+    -------
+    BatchResult
+    """
+    import time
+
+    P = [np.ascontiguousarray(np.atleast_2d(p), dtype=float) for p in parameters]
+    R = np.ascontiguousarray(np.atleast_2d(R), dtype=float)
+    n = max([p.shape[0] for p in P] + [R.shape[0]])
     if not (isinstance(n_points, (int, np.integer)) and n_points >= 2):
         raise ConfigurationError(f"n_points must be an integer >= 2, got {n_points!r}")
-    t_out = np.linspace(0.0, float(t_final), int(n_points))
-    lam = plant.stiff_rates
-    if dt is None:
-        dt = _default_step(samples, lam, plant)
     if not (dt > 0 and math.isfinite(dt)):
         raise ConfigurationError(f"dt must be a positive number of seconds, got {dt}")
+    t_out = np.linspace(0.0, float(t_final), int(n_points))
     interval = t_out[1] - t_out[0]
     m = max(1, math.ceil(interval / dt - 1e-9))
-    coef = etdrk4_coefficients(lam, interval / m)
-    _, pa, pd, pc = plant.parameters()
+    coef = etdrk4_coefficients(plant.stiff_rates, interval / m)
     lim = np.asarray(plant.command_source.input_limits, dtype=float)
     kern = plant.kernels().integrate_batch
-    n = len(samples)
     X0 = np.tile(plant.default_state(), (n, 1))
     out = np.empty((n, len(t_out), X0.shape[1]))
     sat, bad = np.zeros(n), np.full(n, -1, dtype=np.int64)
-    R = eta_d[None, :]
     start = time.perf_counter()
     # chunks of output times, so that cancel and progress are honoured during long runs
     chunk = max(2, (len(t_out) - 1) // 20 + 1)
     j0 = 0
     while j0 < len(t_out) - 1:
         if cancel is not None and cancel.is_set():
-            raise SimulationCancelled(f"Monte Carlo cancelled at t = {t_out[j0]:.3f} s")
+            raise SimulationCancelled(f"batched run cancelled at t = {t_out[j0]:.3f} s")
         j1 = min(len(t_out) - 1, j0 + chunk)
         seg = np.empty((n, j1 - j0 + 1, X0.shape[1]))
         kern(np.ascontiguousarray(t_out[j0:j1 + 1]), m, np.ascontiguousarray(out[:, j0] if j0 else X0), R,
-             P, np.atleast_2d(pa), np.atleast_2d(pd), np.atleast_2d(pc), coef, lim[:, 0].copy(), lim[:, 1].copy(),
-             DIVERGENCE_LIMIT, seg, sat, bad)
+             *P, coef, lim[:, 0].copy(), lim[:, 1].copy(), DIVERGENCE_LIMIT, seg, sat, bad)
         out[:, j0:j1 + 1] = seg
         if np.any(bad >= 0):
             k = int(np.argmax(bad >= 0))
             t_bad = float(t_out[j0 + bad[k]])
-            raise SimulationError(f"Monte Carlo sample {k} diverged before t = {t_bad:.3g} s (reduce dt)", t=t_bad)
+            raise SimulationError(f"batched run: row {k} diverged before t = {t_bad:.3g} s (reduce dt)", t=t_bad)
         j0 = j1
         if progress is not None:
             progress(j0 / (len(t_out) - 1))
     return BatchResult(t_out, out, plant.state_names, plant.state_units, sat, time.perf_counter() - start)
 
 
-__all__ = ["simulate_batch", "sample_vehicle", "BatchResult", "UncertainVehicle"]
+__all__ = ["simulate_batch", "integrate_rows", "sample_vehicle", "BatchResult", "UncertainVehicle"]

@@ -135,3 +135,50 @@ def test_bad_executor_and_chunk_size_are_named(rov):
         robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 10, nominal=False, executor=object())
     with pytest.raises(rda.ConfigurationError, match="chunk_size"):
         robustness.monte_carlo(rov, rda.control.PID.paper(), 5.0, 10, nominal=False, chunk_size=0)
+
+
+# ---------------------------------------------------------------------- parameter grids
+def test_grid_rows_are_the_runs_they_describe(rov):
+    """Each grid row (damping scale x controller gains x current) equals its own adaptive run."""
+    from rda_core.batch_simulation import UncertainVehicle
+    from rda_core.sweep import _vehicle_row
+    pid = rda.control.PID.paper()
+    ctrls = [pid.with_gains(Kp=np.array(pid.Kp) * f) for f in (0.5, 2.0)]
+    cur = rda.Current(0.2, 1.57)
+    g = rda.sweep.grid(rov, pid, 40.0, scales={"damping": [0.7, 1.3]}, controllers=ctrls, currents=[None, cur],
+                       n_points=41)
+    assert len(g) == 8 and {p["controller"] for p in g.points} == {0, 1}
+    for k in (0, 3, 6):
+        p = g.points[k]
+        veh = UncertainVehicle(rov, _vehicle_row(rov, p["scale"], p["current"]))
+        res = rda.simulate(veh, 40.0, controller=ctrls[p["controller"]], setpoint=p["setpoint"], t_eval=g.t,
+                           rtol=1e-8, atol=1e-10)
+        for j, d in enumerate(g.dofs):
+            assert np.abs(res[d] - g.x[k, :, j]).max() < 1e-3, (k, d)
+    # the current row equals rda.simulate with that current on the unscaled vehicle
+    plain = rda.sweep.grid(rov, pid, 40.0, currents=[cur], n_points=41)
+    res = rda.simulate(rov, 40.0, controller=pid, setpoint=[0.5, 0, 1, 0, 0, 0], current=cur, t_eval=plain.t,
+                       rtol=1e-8, atol=1e-10)
+    assert np.abs(res["y"] - plain.x[0, :, 1]).max() < 1e-3
+    assert np.abs(res["y"]).max() > 0.05          # the current really pushes the vehicle
+
+
+def test_grid_is_the_same_on_a_pool(rov):
+    pid = rda.control.PID.paper()
+    kw = dict(scales={"mass": [0.8, 1.0, 1.2], "damping": [0.7, 1.3]}, setpoints=[[0.5, 0, 1, 0, 0, 0], [0, 0, 2, 0, 0, 1]],
+              n_points=31)
+    one = rda.sweep.grid(rov, pid, 20.0, **kw)
+    with ThreadPoolExecutor(2) as ex:
+        pooled = rda.sweep.grid(rov, pid, 20.0, executor=ex, chunk_size=5, **kw)
+    np.testing.assert_array_equal(one.x, pooled.x)
+    np.testing.assert_array_equal(one.metrics["z"]["IAE"], pooled.metrics["z"]["IAE"])
+
+
+def test_grid_arguments_are_named(rov):
+    pid = rda.control.PID.paper()
+    with pytest.raises(rda.ConfigurationError, match="scales"):
+        rda.sweep.grid(rov, pid, 10.0, scales={"weight": [1.0]})
+    with pytest.raises(rda.ConfigurationError, match="scales"):
+        rda.sweep.grid(rov, pid, 10.0, scales={"mass": [-1.0]})
+    with pytest.raises(rda.ConfigurationError, match="one law"):
+        rda.sweep.grid(rov, pid, 10.0, controllers=[pid, rda.control.NonlinearPID.default_for(rov)])
