@@ -38,7 +38,7 @@ import numpy as np
 from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
 from rda_core import arguments as A
 from rda_core.control import _base as B
-from rda_core.control.metrics import step_metrics
+from rda_core.control.metrics import step_metrics_batch
 from rda_core.errors import ConfigurationError
 from rda_core.vehicles.batch import VehicleBatch
 
@@ -220,9 +220,8 @@ def _judge(t, X, names, eta_d, dofs, sat, specs, t_final):
         y = X[:, :, names.index(d)]
         r = eta_d[B.ETA_NAMES.index(d)]
         sc = scale_t if d in ("x", "y", "z") else scale_r
-        ms = [step_metrics(t, y[k], r, sc) for k in range(y.shape[0])]
-        metrics[d] = {key: np.array([m[key] for m in ms]) for key in ("overshoot", "settling_time",
-                                                                    "steady_state_error", "IAE")}
+        ms = step_metrics_batch(t, y, r, sc)
+        metrics[d] = {key: ms[key] for key in ("overshoot", "settling_time", "steady_state_error", "IAE")}
         if specs.get("max_overshoot") is not None:
             passed &= metrics[d]["overshoot"] <= specs["max_overshoot"]
         if specs.get("max_settling") is not None:

@@ -41,7 +41,10 @@ _KIND = {"x": "t", "y": "t", "z": "t", "phi": "r", "theta": "r", "psi": "r"}
 
 
 def _trapz(y, t):
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
+    """Trapezoidal integral along the last axis."""
+    if len(t) < 2:
+        return np.zeros(y.shape[:-1])
+    return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t), axis=-1)
 
 
 def step_metrics(t, y, r, scale=None, band=0.02):
@@ -62,33 +65,54 @@ def step_metrics(t, y, r, scale=None, band=0.02):
     dict
         ``rise_time, overshoot, settling_time, steady_state_error, IAE, ISE, ITAE``.
     """
+    batch = step_metrics_batch(t, np.asarray(y, dtype=float)[None, :], r, scale, band)
+    return {k: float(v[0]) for k, v in batch.items()}
+
+
+def step_metrics_batch(t, Y, r, scale=None, band=0.02):
+    """:func:`step_metrics` of many responses at once (the same definitions).
+
+    Parameters
+    ----------
+    t : ndarray (n,)  [s]
+    Y : ndarray (N, n)  responses
+    r : float or ndarray (n,)  reference, common to all responses
+    scale, band : see :func:`step_metrics`
+
+    Returns
+    -------
+    dict of ndarray (N,)
+    """
     t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    r = np.broadcast_to(np.asarray(r, dtype=float), y.shape)
+    Y = np.asarray(Y, dtype=float)
+    r = np.broadcast_to(np.asarray(r, dtype=float), Y.shape[-1:])
     r_end = float(r[-1])
-    A = r_end - float(y[0])
-    e = r - y
+    A = r_end - Y[:, 0]
+    e = r[None, :] - Y
     out = {"IAE": _trapz(np.abs(e), t), "ISE": _trapz(e * e, t), "ITAE": _trapz(t * np.abs(e), t),
-           "steady_state_error": float(r_end - y[-1])}
-    dev = y - r_end
-    if abs(A) > 1e-12:
-        frac = (y - y[0]) / A
-        i10 = np.argmax(frac >= 0.1) if np.any(frac >= 0.1) else None
-        i90 = np.argmax(frac >= 0.9) if np.any(frac >= 0.9) else None
-        out["rise_time"] = float(t[i90] - t[i10]) if i10 is not None and i90 is not None else math.inf
-        out["overshoot"] = 100.0 * max(0.0, float(np.max(dev * math.copysign(1.0, A)))) / abs(A)
-        size = abs(A)
-    else:
-        size = 1.0 if scale is None else float(scale)
-        out["rise_time"] = math.nan
-        out["overshoot"] = 100.0 * float(np.max(np.abs(dev))) / size
-    outside = np.abs(dev) > band * size
-    if not outside.any():
-        out["settling_time"] = 0.0
-    elif outside[-1]:
-        out["settling_time"] = math.inf
-    else:
-        out["settling_time"] = float(t[np.nonzero(outside)[0][-1] + 1])
+           "steady_state_error": r_end - Y[:, -1]}
+    dev = Y - r_end
+    step = np.abs(A) > 1e-12
+    safe_A = np.where(step, A, 1.0)
+    frac = (Y - Y[:, :1]) / safe_A[:, None]
+
+    def first(mask):
+        hit = mask.any(axis=1)
+        return np.where(hit, t[np.argmax(mask, axis=1)], np.nan), hit
+    t10, h10 = first(frac >= 0.1)
+    t90, h90 = first(frac >= 0.9)
+    rise = np.where(h10 & h90, t90 - t10, math.inf)
+    over_step = 100.0 * np.maximum(0.0, np.max(dev * np.sign(safe_A)[:, None], axis=1)) / np.abs(safe_A)
+    size0 = 1.0 if scale is None else float(scale)
+    over_zero = 100.0 * np.max(np.abs(dev), axis=1) / size0
+    out["rise_time"] = np.where(step, rise, math.nan)
+    out["overshoot"] = np.where(step, over_step, over_zero)
+    size = np.where(step, np.abs(safe_A), size0)
+    outside = np.abs(dev) > band * size[:, None]
+    last = Y.shape[1] - 1 - np.argmax(outside[:, ::-1], axis=1)            # last index outside the band
+    after = np.minimum(last + 1, Y.shape[1] - 1)
+    settle = np.where(outside[:, -1], math.inf, t[after])
+    out["settling_time"] = np.where(outside.any(axis=1), settle, 0.0)
     return out
 
 
@@ -159,4 +183,4 @@ def table(metrics, keys=("rise_time", "overshoot", "settling_time", "steady_stat
     return "\n".join(lines)
 
 
-__all__ = ["step_metrics", "actuator_metrics", "response_metrics", "table"]
+__all__ = ["step_metrics_batch", "step_metrics", "actuator_metrics", "response_metrics", "table"]

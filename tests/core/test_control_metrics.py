@@ -92,3 +92,24 @@ def test_step_ramp_waypoints_combine(rov):
     assert np.allclose(res["z_d"], [sp(t)[2] for t in res.t])
     with pytest.raises(rda.ConfigurationError):
         references.combine(q=1.0)
+
+
+def test_batched_metrics_equal_the_single_response_metrics():
+    """step_metrics_batch is the same definitions on many rows: each row equals step_metrics of it."""
+    import math
+
+    import numpy as np
+
+    from rda_core.control.metrics import step_metrics, step_metrics_batch
+    rng = np.random.default_rng(7)
+    t = np.linspace(0, 50, 301)
+    Y = 1 - np.exp(-t[None, :] / rng.uniform(1, 20, (40, 1))) * np.cos(rng.uniform(0, 2, (40, 1)) * t[None, :])
+    Y[::7] = 0.0                                    # rows that never move (no step) and never settle
+    Y[3] = 1.0                                      # a row already at the reference
+    for r, scale in ((1.0, None), (0.0, 0.5)):
+        batch = step_metrics_batch(t, Y, r, scale)
+        for k in range(len(Y)):
+            one = step_metrics(t, Y[k], r, scale)
+            for key, value in one.items():
+                got = batch[key][k]
+                assert (math.isnan(value) and math.isnan(got)) or got == value, (k, key, got, value)
