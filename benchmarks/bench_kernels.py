@@ -67,7 +67,8 @@ def controllers(rov):
 def bench_per_call(rov, ctrls):
     rng = np.random.default_rng(0)
     eta, nu, tau = rng.normal(size=6) * 0.3, rng.normal(size=6), rng.normal(size=6) * 20
-    print(f"\nrov.nu_dot from Python:                               {best_of(lambda: rov.nu_dot(eta, nu, tau), 5, 20000) * 1e6:6.2f} us")
+    per_call = best_of(lambda: rov.nu_dot(eta, nu, tau), 5, 20000)
+    print(f"\nrov.nu_dot from Python:                               {per_call * 1e6:6.2f} us")
     print(f"{'closed-loop right-hand side from Python':<40} {'us':>8}")
     for label, ctrl in ctrls.items():
         plant = rda.build_plant(rov, controller=ctrl)
@@ -75,7 +76,8 @@ def bench_per_call(rov, ctrls):
         x = plant.default_state() + 0.01
         r = np.array(SETPOINT, dtype=float)
         f(0.0, x, r)
-        print(f"  {label:<38} {best_of(lambda: f(0.0, x, r), 5, 20000) * 1e6:8.2f}")
+        per_call = best_of(lambda f=f, x=x, r=r: f(0.0, x, r), 5, 20000)
+        print(f"  {label:<38} {per_call * 1e6:8.2f}")
 
 
 def bench_runs(rov, ctrls):
@@ -83,7 +85,7 @@ def bench_runs(rov, ctrls):
     print(f"{'controller':<40} {'nfev':>6} {'wall [ms]':>10}")
     for label, ctrl in ctrls.items():
         res = rda.simulate(rov, 100.0, controller=ctrl, setpoint=SETPOINT)
-        wall = best_of(lambda: rda.simulate(rov, 100.0, controller=ctrl, setpoint=SETPOINT), 5)
+        wall = best_of(lambda ctrl=ctrl: rda.simulate(rov, 100.0, controller=ctrl, setpoint=SETPOINT), 5)
         print(f"  {label:<38} {res.nfev:>6} {wall * 1e3:>10.1f}")
 
 

@@ -31,8 +31,8 @@ and the actuators, and measures the actuators' states (its ``xv``).
 """
 
 import hashlib
-import math
 import importlib.util
+import math
 import os
 import sys
 import tempfile
@@ -205,7 +205,7 @@ def _source(w):
           "    for k in prange(X0.shape[0]):",
           "        r, pv, pa, pd, pc = _row(R, k), _row(PV, k), _row(PA, k), _row(PD, k), _row(PC, k)",
           "        x = X0[k].copy()",
-          "        sig = np.empty(%d)" % w.n_sig,
+          f"        sig = np.empty({w.n_sig})",
           "        Nu = np.empty(n); Na = np.empty(n); Nb = np.empty(n); Nc = np.empty(n)",
           "        a = np.empty(n); b = np.empty(n); c = np.empty(n)",
           "        OUT[k, 0] = x",

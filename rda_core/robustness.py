@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
 from rda_core import arguments as A
+from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
 from rda_core.control import _base as B
 from rda_core.control.metrics import step_metrics_batch
 from rda_core.errors import ConfigurationError

@@ -19,8 +19,13 @@ from functools import cached_property
 import numpy as np
 
 from rda_core import arguments as A
-from rda_core.errors import (ConfigurationError, SimulationCancelled, SimulationError, SingularityError,
-                             UnknownSignalError)
+from rda_core.errors import (
+    ConfigurationError,
+    SimulationCancelled,
+    SimulationError,
+    SingularityError,
+    UnknownSignalError,
+)
 from rda_core.kinematics import COS_THETA_MIN
 from rda_core.model import Plant
 

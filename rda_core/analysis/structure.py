@@ -242,7 +242,7 @@ def _lost_modes(Ab, Mb, nc, Z, Ac, names, to_model, kind, tol):
     stack = (lambda L: np.hstack([L, Mb])) if kind == "controllability" else (lambda L: np.vstack([L, Mb]))
     scale = max(np.linalg.norm(stack(Ab), 2), np.finfo(float).tiny)
     out = []
-    for lam, idx in _clusters(vals):
+    for lam, _members in _clusters(vals):
         if lam.imag < -1e-12 * max(1.0, abs(lam)):
             continue
         if abs(lam.imag) <= CLUSTER_TOL * max(1.0, abs(lam)):
@@ -308,7 +308,7 @@ def _pbh_margin(Ab, Mb, lost, kind):
     for m in lost:
         lost_count[m.eigenvalue] = m.geometric
     best, where = np.inf, None
-    for lam, idx in _clusters(np.linalg.eigvals(Ab)):
+    for lam, _members in _clusters(np.linalg.eigvals(Ab)):
         if lam.imag < 0:
             continue
         s = np.sort(svdvals(stack(lam * np.eye(n) - Ab)) / scale)

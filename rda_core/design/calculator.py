@@ -13,8 +13,7 @@ import numpy as np
 from rda_core.design import _checks
 from rda_core.design.added_mass import added_mass
 from rda_core.design.components import Component, check_components
-from rda_core.design.damping import (OXFORD_ROV, linear_from_quadratic, quadratic_drag,
-                                     scale_quadratic_damping)
+from rda_core.design.damping import OXFORD_ROV, linear_from_quadratic, quadratic_drag, scale_quadratic_damping
 from rda_core.design.hydrostatics import G, Hydrostatics, hydrostatics, neutral_trim, water_density
 from rda_core.design.mass_properties import MassProperties, mass_properties
 from rda_core.errors import DesignError

@@ -17,7 +17,8 @@ Scaling from a reference vehicle (the original toolbox)
 vehicles along x, y, z for surge, sway and heave; roll uses the x ratio, pitch
 the y ratio and yaw the z ratio (the toolbox's half lengths have the same
 ratios).  With the Oxford ROV as reference this gives the RRC ROV II values
-[-423.8, -747.8, -735.0, -99.7, -126.8, -62.3] (the RDA toolbox's scaling from the Oxford ROV; the paper prints them truncated).
+[-423.8, -747.8, -735.0, -99.7, -126.8, -62.3] (the RDA toolbox's scaling from the Oxford ROV;
+the paper prints them truncated).
 
 Linear damping
 --------------

@@ -22,7 +22,9 @@ RRC_BG = 0.048
 
 
 def rrc_rov2_cylinders():
-    """The five cylinders of the toolbox's added-mass routine (lengths and diameters of the RDA toolbox's routine: one thruster, two barrels, two floats).
+    """The five cylinders of the RDA toolbox's added-mass routine.
+
+    Lengths and diameters of that routine: one thruster, two barrels, two floats.
 
     Returns
     -------

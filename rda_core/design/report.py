@@ -73,8 +73,8 @@ def _hydro_steps(design, res):
     hy, mp = res.hydro, res.mass
     vols = [c.displaced_volume for c in design.components if c.displaced_volume > 0]
     return [
-        Step("volume", "Displaced volume (flooded parts excluded)", f"V = \\sum_k V_k = {_terms(vols)} = {_n(hy.volume)}",
-             hy.volume, "m^3"),
+        Step("volume", "Displaced volume (flooded parts excluded)",
+             f"V = \\sum_k V_k = {_terms(vols)} = {_n(hy.volume)}", hy.volume, "m^3"),
         Step("W", "Weight", f"W = m g = {_n(mp.mass)} \\times {_n(hy.g)} = {_n(hy.W)}", hy.W, "N"),
         Step("B", "Buoyancy", f"B = \\rho g V = {_n(hy.rho)} \\times {_n(hy.g)} \\times {_n(hy.volume)} = {_n(hy.B)}",
              hy.B, "N", f"B - W = {_n(hy.net_buoyancy)} N"),
@@ -97,14 +97,16 @@ def _added_mass_steps(design, res):
     pitch = [a * c.size[0] ** 3 / 12 for a, c in zip(sec, cyl)]
     return [
         Step("Y_vdot_strip", "Sway/heave added mass, strip integral (corrected)",
-             f"-Y_{{\\dot v}} = \\sum_k \\rho\\pi\\left(\\tfrac{{D_k}}{{2}}\\right)^2 L_k = {_terms(strip)} = {_n(sum(strip))}",
+             f"-Y_{{\\dot v}} = \\sum_k \\rho\\pi\\left(\\tfrac{{D_k}}{{2}}\\right)^2 L_k = {_terms(strip)} "
+             f"= {_n(sum(strip))}",
              sum(strip), "kg", "cylinders only; the full strip model also adds boxes and spheres"),
         Step("Y_vdot_toolbox", "Sway/heave added mass, the original toolbox's rule",
              f"-Y_{{\\dot v}} = \\sum_k \\rho\\pi\\left(\\tfrac{{D_k}}{{2}}\\right)^2 = {_terms(sec)} = {_n(sum(sec))}",
              sum(sec), "kg", f"the toolbox dropped the length factor L_k: it differs by {_n(sum(sec) - sum(strip))} kg "
                              "(per-metre values summed as if they were masses)"),
         Step("M_qdot", "Pitch/yaw added inertia (second moment of the strips)",
-             f"-M_{{\\dot q}} = \\sum_k \\rho\\pi\\left(\\tfrac{{D_k}}{{2}}\\right)^2 \\frac{{L_k^3}}{{12}} = {_terms(pitch)} "
+             f"-M_{{\\dot q}} = \\sum_k \\rho\\pi\\left(\\tfrac{{D_k}}{{2}}\\right)^2 \\frac{{L_k^3}}{{12}} "
+             f"= {_terms(pitch)} "
              f"= {_n(sum(pitch))}", sum(pitch), "kg m^2", "cylinders centred at x = 0; offsets add -S(p) a S(p)"),
     ]
 

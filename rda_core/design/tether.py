@@ -39,7 +39,6 @@ from rda_core.design import _checks
 from rda_core.errors import DesignError
 from rda_core.kinematics import Rzyx
 
-
 _MAX_BRACKET = 200
 #: Longest tether [m]: the deepest ocean is 11 km.
 MAX_TETHER_LENGTH = 1e5
@@ -131,7 +130,8 @@ def _catenary_end(H, V0, L, w, EA):
 
 
 def _solve_v0(H, L, w, EA, depth):
-    f = lambda V0: _catenary_end(H, V0, L, w, EA)[1] - depth
+    def f(V0):
+        return _catenary_end(H, V0, L, w, EA)[1] - depth
     lo, hi = -w * L, 2 * w * L + H
     for _ in range(_MAX_BRACKET):
         if f(lo) <= 0:
@@ -168,7 +168,8 @@ def elastic_catenary(tether, horizontal, depth):
     chord = np.hypot(horizontal, depth)
     if np.isinf(EA) and chord >= L:
         raise TetherSolveError(f"an inextensible tether of {L:g} m cannot span {chord:.6g} m")
-    g = lambda H: _catenary_end(H, _solve_v0(H, L, w, EA, depth), L, w, EA)[0] - horizontal
+    def g(H):
+        return _catenary_end(H, _solve_v0(H, L, w, EA, depth), L, w, EA)[0] - horizontal
     lo = 1e-9 * w * L
     hi = w * L * max(1.0, horizontal / max(L - chord, 1e-9 * L))
     if np.isfinite(EA) and chord >= L:

@@ -180,7 +180,10 @@ class PolynomialThrusters:
         return ("N",) * len(self.names)
 
     def parameters(self):
-        """``[n, k, m, c (m), lo (n), hi (n), A (k x k), b (k), d]`` (see :func:`rda_core.laws.thrusters.polynomial`)."""
+        """``[n, k, m, c (m), lo (n), hi (n), A (k x k), b (k), d]``.
+
+        See :func:`rda_core.laws.thrusters.polynomial`.
+        """
         n, k = len(self.names), self.order
         return np.concatenate([[n, k, len(self.coefficients)], self.coefficients, self.input_limits[:, 0],
                                self.input_limits[:, 1], self._A.ravel(), self._b, [self._d]])

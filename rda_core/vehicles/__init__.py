@@ -20,9 +20,8 @@ from rda_core.errors import VehicleFileError
 from rda_core.vehicles.batch import VehicleBatch
 from rda_core.vehicles.matrix import MatrixVehicle
 from rda_core.vehicles.quaternion import QuaternionVehicle
-from rda_core.vehicles.schema import (MAX_FILE_BYTES, SCHEMA, SCHEMA_VERSION, VehicleParameters, is_real,
-                                      parse)
 from rda_core.vehicles.scenarios import default_scenario
+from rda_core.vehicles.schema import MAX_FILE_BYTES, SCHEMA, SCHEMA_VERSION, VehicleParameters, is_real, parse
 
 #: Built-in vehicles written as Python models (not matrix TOML files):
 #: name -> "module:factory".  Read-only registry of the package's own models.

@@ -97,7 +97,8 @@ class DSRV:
         if stern_plane_time_constant is not None and not (
                 isinstance(stern_plane_time_constant, (int, float))
                 and math.isfinite(stern_plane_time_constant) and stern_plane_time_constant > 0):
-            raise ConfigurationError(f"stern_plane_time_constant must be None or > 0 s, got {stern_plane_time_constant!r}")
+            raise ConfigurationError("stern_plane_time_constant must be None or > 0 s, "
+                                     f"got {stern_plane_time_constant!r}")
         if not (math.isfinite(delta_max_deg) and delta_max_deg > 0):
             raise ConfigurationError(f"delta_max_deg must be > 0, got {delta_max_deg!r}")
         if not (math.isfinite(U0) and U0 > 0):

@@ -80,8 +80,8 @@ from types import MappingProxyType
 import numpy as np
 from scipy.optimize import brentq
 
-from rda_core.errors import ConfigurationError
 from rda_core.environment import Current
+from rda_core.errors import ConfigurationError
 from rda_core.names import STATE_NAMES as _NU_ETA_NAMES
 from rda_core.names import STATE_UNITS as _NU_ETA_UNITS
 from rda_core.names import TAU_NAMES, TAU_UNITS
@@ -173,7 +173,8 @@ class NPSAUV:
         "equations": ("eqs. (1)-(6): surge, sway, heave, roll, pitch, yaw equations of motion; "
                       "propulsion terms X_prop and eps; cross-flow drag integrals"),
         "implementation": ("as restated in T. I. Fossen, MSS toolbox npsauv.m (2024 version) and "
-                           "Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control (2021); cross-flow pitch moment derived from the strip force"),
+                           "Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control (2021); "
+                           "cross-flow pitch moment derived from the strip force"),
     }
     #: the block law (one definition of the dynamics; parameters: :meth:`parameters`)
     law = "rda_core.laws.nps_auv:nps_auv"

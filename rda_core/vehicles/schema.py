@@ -672,7 +672,7 @@ def parse(data, source="<dict>"):
     if not isinstance(data, dict):
         raise VehicleFileError("", f"{source}: a vehicle file must be a TOML table")
     check_structure(data, source)
-    for key, value in data.items():
+    for key in data:
         if key not in SCHEMA[None] and key not in SCHEMA:
             raise VehicleFileError(key, "unknown key or table (allowed: "
                                    + ", ".join(sorted(set(SCHEMA[None]) | {k for k in SCHEMA if k})) + ")")

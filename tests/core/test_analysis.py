@@ -34,7 +34,7 @@ def test_two_by_two_coupled_radii_and_rga_by_hand():
     w = 1.0
     _, bands = an.gershgorin_bands(sys, [w])
     s = 1j * w
-    g11, g12, g21, g22 = 1 / (s + 1), 0.5 / (s + 1), 0.2 / (s + 2), 1 / (s + 2)
+    g11, g12, g21, _g22 = 1 / (s + 1), 0.5 / (s + 1), 0.2 / (s + 2), 1 / (s + 2)
     assert bands[0].centres[0] == pytest.approx(g11)
     assert bands[0].row_radius[0] == pytest.approx(abs(g12))
     assert bands[0].column_radius[0] == pytest.approx(abs(g21))

@@ -3,8 +3,16 @@
 import numpy as np
 import pytest
 
-from rda_core.design import (FittedTetherForce, Tether, TetherSlackError, elastic_catenary, fit_polynomial,
-                             solve_tether, tether_force, tether_sweep)
+from rda_core.design import (
+    FittedTetherForce,
+    Tether,
+    TetherSlackError,
+    elastic_catenary,
+    fit_polynomial,
+    solve_tether,
+    tether_force,
+    tether_sweep,
+)
 from rda_core.errors import DesignError
 
 W = 1.0      # N/m, as in the toolbox

@@ -7,8 +7,7 @@ import pytest
 import tomli_w
 
 import rda_core as rda
-from rda_core.design import (Component, build_vehicle, calculate, design_from_dict, rrc_rov2_design,
-                             vehicle_toml)
+from rda_core.design import Component, build_vehicle, calculate, design_from_dict, rrc_rov2_design, vehicle_toml
 from rda_core.errors import DesignError
 
 

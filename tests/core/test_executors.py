@@ -165,8 +165,8 @@ def test_grid_rows_are_the_runs_they_describe(rov):
 
 def test_grid_is_the_same_on_a_pool(rov):
     pid = rda.control.PID.paper()
-    kw = dict(scales={"mass": [0.8, 1.0, 1.2], "damping": [0.7, 1.3]}, setpoints=[[0.5, 0, 1, 0, 0, 0], [0, 0, 2, 0, 0, 1]],
-              n_points=31)
+    kw = dict(scales={"mass": [0.8, 1.0, 1.2], "damping": [0.7, 1.3]},
+              setpoints=[[0.5, 0, 1, 0, 0, 0], [0, 0, 2, 0, 0, 1]], n_points=31)
     one = rda.sweep.grid(rov, pid, 20.0, **kw)
     with ThreadPoolExecutor(2) as ex:
         pooled = rda.sweep.grid(rov, pid, 20.0, executor=ex, chunk_size=5, **kw)

@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rda_core import SingularityError, kinematics as kin
+from rda_core import SingularityError
+from rda_core import kinematics as kin
 
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 pitch = st.floats(-1.5, 1.5, allow_nan=False)

@@ -73,8 +73,8 @@ def test_sample_bounds(rov):
 def test_state_dependent_coriolis_bound(rov):
     """The extra force is s (a ||L|| + b) with L = [eta - eta_d, eta']: check its size."""
     a, b = 0.01, 0.5
-    from rda_core.jit import block_batch
     from rda_core.batch_simulation import UncertainVehicle
+    from rda_core.jit import block_batch
     law = block_batch(UncertainVehicle.law)
     s = rb.sample(rov, 2, {"C": (a, b)}, corners=np.array([[0, 0, 0, 1, 0], [0, 0, 0, -1, 0]]))
     x = np.zeros((2, 12))

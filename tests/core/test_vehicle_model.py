@@ -60,7 +60,7 @@ def test_coriolis_rigid_body_against_fossen_closed_form():
     veh = rda.vehicles.MatrixVehicle(parse(data))
     m, rg = 10.0, np.array([0.1, -0.05, 0.2])
     nu = np.array([0.3, -0.2, 0.5, 0.1, -0.4, 0.25])
-    v1, v2 = nu[:3], nu[3:]
+    _v1, v2 = nu[:3], nu[3:]
     S = rda.kinematics.S
     Io = veh.M_RB[3:, 3:]
     C = np.zeros((6, 6))
