@@ -96,6 +96,9 @@ class ThrusterController:
         if kind == 0 and i_idx < 0:
             raise ConfigurationError("voltage drive needs a current state")
         self.mode, self.thrusters = mode, thrusters
+        #: the constructor's keyword arguments (to build the same controller for other thrusters)
+        self.options = dict(Kp=Kp, Ki=Ki, Q_max=Q_max, P_max=P_max, n_min=n_min, k=k, p=p, eps=eps, r=r, K_ci=K_ci,
+                            friction=friction, T_lin=T_lin)
         rho, D, kt0, kq0 = thrusters.nominal()
         if not (kt0 > 0 and kq0 > 0):
             raise ConfigurationError(f"the thrusters' bollard coefficients must be > 0 (K_T0 {kt0}, K_Q0 {kq0})")

@@ -434,24 +434,46 @@ class PropellerThrusters:
         U = out["drive"] if plant.drive is not None else out["commands"]
         return self.signals(result.t, result.x[:, sl_a], U, result.x[:, sl_v])
 
-    def response(self, command, t_final=1.0, u_a=0.0, n_points=201):
-        """Open-loop step response of thruster 1 (from rest, constant command, constant ambient flow).
+    def response(self, command, t_final=1.0, u_a=0.0, n_points=201, controller=None):
+        """Response of thruster 1 on a test bench in a steady ambient flow, from rest.
 
-        Returns ``{"t": (N,), signal: (N,), ...}`` with the signals of :meth:`signals`.
+        Parameters
+        ----------
+        command : float or callable
+            The thruster's command (V, N m or rev/s; the normalised command for a
+            thrust-curve set), or with ``controller`` the thrust demand [N]; a
+            function of time ``t -> value`` for ramps and sines.
+        t_final : float  [s]
+        u_a : float
+            Ambient (advance) flow along the thruster's axis [m/s].
+        n_points : int
+        controller : ThrusterController, optional
+            A thruster controller (``rda.thrusters.controller(mode, thrusters=self)``)
+            between the thrust demand and the thruster.
+
+        Returns
+        -------
+        dict
+            ``"t"``, the signals of :meth:`signals` (``T, Q, n, i, V, P_el,
+            P_shaft, sat``), the model's other states by name (``u_p``), and
+            ``"command"``.
         """
-        from scipy.integrate import solve_ivp
-        p, xv = self._single(float(u_a), physical=False)
-        k = len(self.STATES)
-        t = np.linspace(0.0, float(t_final), int(n_points))
-        if k:
-            sol = solve_ivp(lambda tt, z: self._evaluate(p, xv, z, command)[0], (0.0, float(t_final)), np.zeros(k),
-                            method="LSODA", t_eval=t, rtol=1e-8, atol=np.asarray(self.default_atol[:k]) * 1e-2)
-            X = sol.y.T
-        else:
-            X = np.zeros((len(t), 0))
-        rows = np.array([self._evaluate(p, xv, x, command)[1] for x in X])
-        out = {"t": t}
-        out.update({name: rows[:, j] for j, name in enumerate(_laws().SIGNALS)})
+        from rda_core.simulation import simulate
+        from rda_core.thrusters.bench import TestBench
+        one = self.with_params(names=(self.names[0],), T=np.array([[1.0], [0], [0], [0], [0], [0]]))
+        drive = None
+        if controller is not None:
+            drive = type(controller)(controller.mode, one, **controller.options)
+        u = float(u_a) / (1.0 - self.params.get("w", 0.0)) if hasattr(self, "params") else float(u_a)
+        bench = TestBench(one, [u, 0, 0, 0, 0, 0])
+        inputs = (lambda t: [float(command(t))]) if callable(command) else [float(command)]
+        res = simulate(bench, float(t_final), inputs=inputs, thrusters=one, thruster_controller=drive,
+                       method="LSODA", rtol=1e-8, n_points=int(n_points))
+        out = {"t": res.t, "command": res.inputs[:, 0]}
+        out.update({name: v[:, 0] for name, v in one.signals_of(res).items()})
+        sl = res.plant.slices[1]
+        for j, name in enumerate(one.state_names):        # states not already a signal (e.g. u_p)
+            out.setdefault(name.rsplit("_", 1)[0], res.x[:, sl][:, j])
         return out
 
     # ------------------------------------------------------------------ construction

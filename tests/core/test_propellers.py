@@ -305,3 +305,20 @@ def test_law_and_block_batch_agree(name, data):
         block_batch(ctrl.law)(0.0, np.tile(xd, (2, 1)), u[None, :], x[None, :], ctrl.parameters()[None, :], DXd, Yd)
         np.testing.assert_allclose(Yd, np.tile(yd, (2, 1)), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(DXd, np.tile(dxd, (2, 1)), rtol=1e-12, atol=1e-12)
+
+
+def test_bench_response_with_a_controller_and_a_time_varying_demand():
+    """The test bench runs one thruster through the same plant as a vehicle: open loop it settles at
+    steady_thrust; under shaft-speed control a constant demand is met; a sine command is recorded as given."""
+    import math
+
+    th = rda.thrusters.model("ambient_flow").default_for("rrc_rov2")
+    open_loop = th.response(20.0, t_final=4.0, u_a=0.3)
+    assert open_loop["T"][-1] == pytest.approx(th.steady_thrust(20.0, u_a=0.3)[0], rel=1e-5)
+    ctrl = rda.thrusters.controller("shaft_speed", thrusters=th)
+    held = th.response(30.0, t_final=3.0, controller=ctrl)
+    assert held["T"][-1] == pytest.approx(30.0, rel=0.02)
+    sine = th.response(lambda t: 5.0 * math.sin(3 * t), t_final=2.0, n_points=101)
+    np.testing.assert_allclose(sine["command"], 5.0 * np.sin(3 * sine["t"]), atol=1e-12)
+    axial = rda.thrusters.model("axial_flow").default_for("rrc_rov2").response(10.0, t_final=1.0)
+    assert "u_p" in axial and axial["u_p"][-1] > 0          # the propeller's axial flow builds up
