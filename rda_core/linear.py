@@ -31,6 +31,7 @@ from scipy.optimize import least_squares
 from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, SingularityError
 from rda_core.model import Plant
+from rda_core.names import NU_NAMES
 
 #: Body DOF -> the NED position/attitude it moves (default outputs of a vehicle).
 DOF_TO_ETA = {"u": "x", "v": "y", "w": "z", "p": "phi", "q": "theta", "r": "psi"}
@@ -107,7 +108,7 @@ def _steady_mask(names):
 
 
 #: Body velocities (states a trim holds fixed).
-VELOCITIES = ("u", "v", "w", "p", "q", "r")
+VELOCITIES = NU_NAMES
 #: A trim is exact when max |f| over the steady states is below this (state-derivative units,
 #: or N / N m for the velocity equations of a matrix vehicle).
 TRIM_TOL = 1e-9

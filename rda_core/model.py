@@ -52,6 +52,7 @@ import numpy as np
 
 from rda_core import jit
 from rda_core.errors import ConfigurationError
+from rda_core.names import TAU_NAMES
 
 _EMPTY = np.zeros(0)
 
@@ -304,7 +305,7 @@ class Plant:
         out = {"commands": SIG[:, s_cmd], "inputs": SIG[:, s_in]}
         if self.drive is not None:
             out["drive"] = SIG[:, s_drv]
-        if tuple(self.vehicle.output_names) == ("X", "Y", "Z", "K", "M", "N"):
+        if tuple(self.vehicle.output_names) == TAU_NAMES:
             out["tau"] = SIG[:, s_y]
         return out
 

@@ -28,6 +28,7 @@ from rda_core.errors import (
 )
 from rda_core.kinematics import COS_THETA_MIN
 from rda_core.model import Plant
+from rda_core.names import ETA_NAMES, NU_NAMES, TAU_NAMES, TAU_UNITS
 
 DEFAULT_METHOD = "LSODA"
 SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -403,12 +404,12 @@ class SimulationResult:
     @property
     def eta(self):
         """Positions and Euler angles (n, 6) [m, rad] of a 6-DOF vehicle."""
-        return self.x[:, [self._index[n] for n in ("x", "y", "z", "phi", "theta", "psi")]]
+        return self.x[:, [self._index[n] for n in ETA_NAMES]]
 
     @property
     def nu(self):
         """Body velocities (n, 6) [m/s, rad/s] of a 6-DOF vehicle."""
-        return self.x[:, [self._index[n] for n in ("u", "v", "w", "p", "q", "r")]]
+        return self.x[:, [self._index[n] for n in NU_NAMES]]
 
     def columns(self):
         """All signals as ``[(name, unit, array), ...]`` in export order."""
@@ -433,7 +434,7 @@ class SimulationResult:
                      for i, (n, u) in enumerate(zip(self.plant.actuators.output_names, veh.input_units))
                      if n not in self._index]
         if self.tau is not None:
-            for i, (n, u) in enumerate(zip(("X", "Y", "Z", "K", "M", "N"), ("N",) * 3 + ("N m",) * 3)):
+            for i, (n, u) in enumerate(zip(TAU_NAMES, TAU_UNITS)):
                 cols.append((n, u, self.tau[:, i]))
         return cols
 

@@ -35,6 +35,7 @@ from scipy import optimize
 
 from rda_core.control.metrics import response_metrics
 from rda_core.errors import ConfigurationError, SimulationError
+from rda_core.names import ETA_NAMES
 from rda_core.simulation import simulate
 
 METHODS = ("Nelder-Mead", "Powell", "L-BFGS-B", "differential_evolution")
@@ -166,7 +167,7 @@ def evaluate(controller, models, t_final, setpoint, dofs, constraints, effort_we
         cost, viol = 0.0, 0.0
         for d in dofs:
             md = m[d]
-            size = abs(sp[("x", "y", "z", "phi", "theta", "psi").index(d)] - res[d][0])
+            size = abs(sp[ETA_NAMES.index(d)] - res[d][0])
             size = size if size > 1e-12 else 1.0
             cost += md["ITAE"] / (size * t_final * t_final / 2.0)
             mo = constraints.get("max_overshoot")

@@ -70,6 +70,7 @@ import numpy as np
 from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError
 from rda_core.identification.describing import describing_function_numeric, nonlinearity
+from rda_core.names import TAU_NAMES
 
 #: fewest integration steps per period of the input (batch engine)
 MIN_STEPS_PER_PERIOD = 1024
@@ -134,8 +135,8 @@ def _signal_map(plant):
     if getattr(plant, "drive", None) is not None:
         for i, n in enumerate(plant.drive.output_names):
             out.setdefault(n, ("drive", i))
-    if plant.wiring is not None and tuple(plant.vehicle.output_names) == ("X", "Y", "Z", "K", "M", "N"):
-        for i, n in enumerate(("X", "Y", "Z", "K", "M", "N")):
+    if plant.wiring is not None and tuple(plant.vehicle.output_names) == TAU_NAMES:
+        for i, n in enumerate(TAU_NAMES):
             out.setdefault(n, ("tau", i))
     return {k: v for k, v in out.items() if k not in states}
 

@@ -20,10 +20,9 @@ import numpy as np
 
 from rda_core.arguments import is_real
 from rda_core.errors import VehicleFileError
+from rda_core.names import DOF_NAMES
 
 SCHEMA_VERSION = 1
-
-DOF_NAMES = ("u", "v", "w", "p", "q", "r")
 ADDED_MASS_KEYS = ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")
 LINEAR_DAMPING_KEYS = ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")
 QUADRATIC_DAMPING_KEYS = ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr")
