@@ -14,6 +14,8 @@ both the batched run and a sample's own adaptive ``rda.simulate`` run
 evaluate.
 """
 
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -173,8 +175,8 @@ def _default_step(samples, lam, plant):
     return min(0.1, 2.0 / fastest) if not unhandled.all() or not len(unhandled) else min(0.04, 2.0 / fastest)
 
 
-def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201, actuators="default",
-                   cancel=None, progress=None):
+def simulate_batch(samples, controller, t_final: float, setpoint, dt: float | None = None, n_points: int = 201,
+                   actuators="default", cancel=None, progress=None) -> BatchResult:
     """Integrate every sample's closed loop (compiled fixed-step ETDRK4, samples in parallel).
 
     ``dt=None``: ``min(0.1 s, 2 / max(D_lin,ii / M_ii))`` over all samples with
@@ -209,7 +211,8 @@ def simulate_batch(samples, controller, t_final, setpoint, dt=None, n_points=201
     return integrate_rows(plant, (P, pa, pd, pc), eta_d[None, :], t_final, dt, n_points, cancel, progress)
 
 
-def integrate_rows(plant, parameters, R, t_final, dt, n_points=201, cancel=None, progress=None):
+def integrate_rows(plant, parameters: tuple, R, t_final: float, dt: float, n_points: int = 201, cancel=None,
+                   progress=None) -> BatchResult:
     """Integrate one plant structure over rows of parameter sets and plant inputs (compiled ETDRK4).
 
     Parameters

@@ -21,8 +21,11 @@ started again with the same arguments skips the chunks already on disk (resume
 after a crash), and :func:`load_store` reads the rows back.
 """
 
+from __future__ import annotations
+
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -44,14 +47,15 @@ def as_executor(executor):
     return executor
 
 
-def chunks(n, chunk_size):
+def chunks(n: int, chunk_size: int) -> list[tuple[int, int]]:
     """``[(start, stop), ...]`` covering ``range(n)`` in chunks of at most ``chunk_size``."""
     if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
         raise ConfigurationError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
     return [(a, min(n, a + chunk_size)) for a in range(0, n, int(chunk_size))]
 
 
-def run_chunks(fn, tasks, executor=None, progress=None, cancel=None, on_result=None):
+def run_chunks(fn: Callable, tasks: list, executor=None, progress: Callable[[float], None] | None = None, cancel=None,
+               on_result: Callable | None = None) -> list:
     """Run ``fn(task)`` for every task and return the results in task order.
 
     Parameters
@@ -165,7 +169,7 @@ def _column(col):
     return col.to_numpy()
 
 
-def load_store(path):
+def load_store(path) -> tuple[dict, dict[str, np.ndarray]]:
     """The manifest and all chunk rows of a store, concatenated in sample order."""
     path = Path(path)
     file = path / MANIFEST

@@ -48,7 +48,12 @@ kernel (:meth:`Plant.kernel`) and the batched kernel
 (:meth:`Plant.batch_kernel`, and :func:`rda_core.batch.simulate_batch`).
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rda_core import jit
 from rda_core.errors import ConfigurationError
@@ -57,7 +62,7 @@ from rda_core.names import TAU_NAMES
 _EMPTY = np.zeros(0)
 
 
-def evaluate(block, t, x, u, xv=None):
+def evaluate(block, t: float, x: ArrayLike, u: ArrayLike, xv: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One evaluation of a block's law: ``(dx, y)`` for states x, input u and vehicle states xv.
 
     Parameters
@@ -108,7 +113,8 @@ class Plant:
     State vector: ``[vehicle states, actuator states, drive states, controller states]``.
     """
 
-    def __init__(self, vehicle, actuators=None, controller=None, current=None, external_force=False, drive=None):
+    def __init__(self, vehicle, actuators=None, controller=None, current=None, external_force: bool = False,
+                 drive=None) -> None:
         self.vehicle = vehicle
         self.actuators = actuators
         self.drive = drive
@@ -213,12 +219,12 @@ class Plant:
             parts.append(np.zeros(len(b.state_names)) if rates is None else np.asarray(rates, dtype=float))
         return np.concatenate(parts)
 
-    def default_state(self):
+    def default_state(self) -> np.ndarray:
         parts = [np.asarray(self.vehicle.default_state(), dtype=float)]
         parts += [b.initial_state() for b in (self.actuators, self.drive, self.controller) if b is not None]
         return np.concatenate(parts)
 
-    def parameters(self):
+    def parameters(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The blocks' parameter vectors ``(pv, pa, pd, pc)`` (empty for an absent block)."""
         if self.wiring is None:
             return _EMPTY, _EMPTY, _EMPTY, _EMPTY
@@ -236,7 +242,7 @@ class Plant:
                                      "compiled law: batched evaluation needs one (rda_core.laws)")
         return jit.plant_kernels(self.wiring)
 
-    def kernel(self):
+    def kernel(self) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
         """Single-state right-hand side ``f(t, x, r) -> ndarray`` (x, r float64 arrays)."""
         if self.wiring is None:
             derivative = self.vehicle.derivative
@@ -252,11 +258,11 @@ class Plant:
             return dx
         return f
 
-    def derivative(self, t, x, u):
+    def derivative(self, t: float, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """Plant state derivative for input ``u`` (set point or commands)."""
         return self.kernel()(float(t), np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(u, dtype=float))
 
-    def batch_kernel(self, parameters=None):
+    def batch_kernel(self, parameters: tuple | None = None) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
         """Batched right-hand side ``f(t, X (N, n), R (N or 1, n_r)) -> DX (N, n)``.
 
         Parameters
@@ -277,7 +283,7 @@ class Plant:
         return f
 
     # ------------------------------------------------------------------ outputs
-    def outputs(self, t, X, U):
+    def outputs(self, t: ArrayLike, X: ArrayLike, U: ArrayLike) -> dict[str, np.ndarray]:
         """Non-state signals recomputed from accepted states.
 
         Parameters

@@ -31,6 +31,8 @@ a divergence is reported, never silent; pass a smaller ``dt``
 for stiffer loops.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,7 +89,8 @@ class Samples:
         return np.ascontiguousarray(np.concatenate([self.batch.parameters(self.vehicle.T)] + extra, axis=1))
 
 
-def sample(vehicle, n_samples, bounds=None, seed=None, per_matrix=False, corners=None, first=0):
+def sample(vehicle, n_samples: int, bounds: dict | None = None, seed: int | None = None, per_matrix: bool = False,
+           corners: np.ndarray | None = None, first: int = 0) -> Samples:
     """Draw perturbed models.
 
     Every sample has its own random stream, ``numpy.random.default_rng([seed, k])`` for
@@ -231,7 +234,7 @@ def _judge(t, X, names, eta_d, dofs, sat, specs, t_final):
     return metrics, passed
 
 
-def default_step(vehicle, bounds, actuators="default"):
+def default_step(vehicle, bounds: dict | None, actuators="default") -> float:
     """The batched step [s] for a Monte Carlo over ``bounds``: the same for every chunk of a run.
 
     The nominal linear damping rates ``r_i = (M^-1 D_lin)_ii`` are integrated exactly
@@ -282,10 +285,11 @@ def _chunk_from_columns(cols, dofs, start, stop):
             "wall_time": 0.0}
 
 
-def monte_carlo(vehicle, controller, t_final=100.0, n_samples=100, bounds=None, seed=0, *,
+def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 100, bounds: dict | None = None,
+                seed: int | None = 0, *,
                 setpoint=(0.5, 0, 1, 0, 0, 0), per_matrix=False, specs=None, dofs=("x", "y", "z", "psi"),
                 dt=None, n_points=201, nominal=True, cancel=None, progress=None, executor=None,
-                chunk_size=None, store=None):
+                chunk_size: int | None = None, store=None) -> MonteCarloResult:
     """Monte Carlo of the closed loop over perturbed models, batched, in chunks on any executor.
 
     Parameters

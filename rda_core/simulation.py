@@ -11,14 +11,19 @@ explicit method such as RK45 to steps of a few hundredths of a second
 hundred (see ``benchmarks/bench_core.py``).
 """
 
+from __future__ import annotations
+
 import json
 import math
 import time
+from collections.abc import Callable
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rda_core import arguments as A
+from rda_core.environment import Current
 from rda_core.errors import (
     ConfigurationError,
     SimulationCancelled,
@@ -50,8 +55,8 @@ MAX_STEPS = 1e8
 MAX_MAGNITUDE = 1e9
 
 
-def build_plant(model, controller=None, actuators="default", current=None, disturbance=None, *,
-                thrusters=None, thruster_controller=None):
+def build_plant(model, controller=None, actuators="default", current: Current | None = None,
+                disturbance: Callable | None = None, *, thrusters=None, thruster_controller=None) -> Plant:
     """Compose the plant :func:`simulate` integrates.
 
     Parameters
@@ -131,10 +136,13 @@ def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
     return with_force, False
 
 
-def simulate(model, t_final, x0=None, *, inputs=None, controller=None, setpoint=None,
-             actuators="default", current=None, disturbance=None, thrusters=None, thruster_controller=None,
-             method=DEFAULT_METHOD, rtol=1e-3, atol=None,
-             max_step=math.inf, t_eval=None, n_points=None, dt=0.005, progress=None, cancel=None):
+def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: ArrayLike | Callable | None = None,
+             controller=None, setpoint: ArrayLike | Callable | None = None, actuators="default",
+             current: Current | None = None, disturbance: Callable | None = None, thrusters=None,
+             thruster_controller=None, method: str = DEFAULT_METHOD, rtol: float = 1e-3,
+             atol: float | ArrayLike | None = None, max_step: float = math.inf, t_eval: ArrayLike | None = None,
+             n_points: int | None = None, dt: float = 0.005, progress: Callable[[float], None] | None = None,
+             cancel=None) -> SimulationResult:
     """Simulate a model, open loop or closed loop.
 
     Parameters

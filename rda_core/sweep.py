@@ -10,6 +10,8 @@ executor (:mod:`rda_core.executors`); the rows do not interact, so the result is
 whatever the executor and chunking.
 """
 
+from __future__ import annotations
+
 import itertools
 from dataclasses import dataclass
 
@@ -106,7 +108,8 @@ def _grid_chunk(task):
             "metrics": {d: {k: np.array(v) for k, v in m.items()} for d, m in metrics.items()}}
 
 
-def grid(vehicle, controller, t_final=100.0, *, scales=None, controllers=None, currents=None, setpoints=None,
+def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = None, controllers: list | None = None,
+         currents: list | None = None, setpoints: list | None = None,
          dofs=("x", "y", "z", "psi"), n_points=201, dt=None, executor=None, chunk_size=None, progress=None,
          cancel=None):
     """Run every combination of the given lists as rows of one batched integration.
