@@ -22,6 +22,8 @@
   exact, and for smooth terms it keeps second-order accuracy.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import control as ct
@@ -168,7 +170,7 @@ def _check_state_vector(name, x):
     return None if x is None else Arg.array(name, x, bound=MAX_MAGNITUDE).reshape(-1)
 
 
-def find_trim(model, velocity=None, x_guess=None, u_guess=None, free_states=None):
+def find_trim(model, velocity: dict | None = None, x_guess=None, u_guess=None, free_states=None):
     """Find a steady operating point (trim) with the body velocities held.
 
     For an open-loop plant (vehicle + thrusters) the balance is solved in
@@ -469,7 +471,8 @@ def default_outputs(model):
     return tuple(names)
 
 
-def linearize(model, x0=None, u0=None, outputs=None, trim=None, inputs=None):
+def linearize(model, x0=None, u0=None, outputs: list | None = None, trim: dict | None = None,
+              inputs: list | None = None) -> Linearization:
     """Linearise a model about an operating point.
 
     Parameters

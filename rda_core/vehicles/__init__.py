@@ -6,6 +6,8 @@
 >>> rov = rda.vehicles.load("rrc_rov2")
 """
 
+from __future__ import annotations
+
 import importlib
 import inspect
 import os
@@ -52,7 +54,7 @@ def _size_text(n):
     return f"{n / (1 << 20):.1f} MiB" if n >= 1 << 20 else f"{n} bytes"
 
 
-def loads(text, source="<string>"):
+def loads(text: str | bytes, source: str = "<string>"):
     """Build a :class:`MatrixVehicle` from TOML text.
 
     Parameters
@@ -161,7 +163,7 @@ def _python_vehicle(key, options):
         raise VehicleFileError("options", f"{key}: {exc}") from None
 
 
-def load(name_or_path, **options):
+def load(name_or_path: str | os.PathLike, **options):
     """Load a built-in vehicle by name or a vehicle TOML file by path.
 
     Parameters
@@ -215,7 +217,7 @@ def dumps(vehicle):
     return tomli_w.dumps(vehicle.params.data)
 
 
-def save(vehicle, path):
+def save(vehicle, path: str | os.PathLike) -> None:
     """Write a matrix vehicle to a TOML file that :func:`load` reads back identically."""
     Path(path).write_text(dumps(vehicle), encoding="utf-8")
 
