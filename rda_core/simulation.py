@@ -56,7 +56,8 @@ MAX_MAGNITUDE = 1e9
 
 
 def build_plant(model, controller=None, actuators="default", current: Current | None = None,
-                disturbance: Callable | None = None, *, thrusters=None, thruster_controller=None) -> Plant:
+                disturbance: Callable | None = None, *, thrusters=None, thruster_controller=None,
+                guidance=None) -> Plant:
     """Compose the plant :func:`simulate` integrates.
 
     Parameters
@@ -76,15 +77,26 @@ def build_plant(model, controller=None, actuators="default", current: Current | 
     thruster_controller : drive block, optional
         A thruster controller between the controller's thrust demands and the
         thrusters (shaft-speed, torque or power control).
+    guidance : guidance, optional
+        Path-following guidance (``rda.guidance.LineOfSight``) whose set points
+        feed ``controller`` (``guidance.guide(controller)``).
     """
     if thrusters is not None:
         if not (isinstance(actuators, str) and actuators == "default"):
             raise ConfigurationError("give the thruster model as thrusters= or actuators=, not both")
         actuators = thrusters
     if isinstance(model, Plant):
-        if controller is not None or current is not None or disturbance is not None or thruster_controller:
+        if controller is not None or current is not None or disturbance is not None or thruster_controller \
+                or guidance is not None:
             raise ConfigurationError("pass controller and current when building the Plant, not to simulate")
         return model
+    if guidance is not None:
+        if controller is None:
+            raise ConfigurationError("guidance needs a controller to feed its set points to")
+        if not callable(getattr(guidance, "guide", None)):
+            raise ConfigurationError(f"guidance must be path-following guidance (rda.guidance.LineOfSight), "
+                                     f"got {type(guidance).__name__}")
+        controller = guidance.guide(controller)
     if disturbance is not None and not callable(disturbance):
         raise ConfigurationError("disturbance must be a callable (t, eta, nu) -> 6 forces/moments")
     if isinstance(actuators, str):
@@ -139,7 +151,7 @@ def _input_function(plant, inputs, setpoint, t_final, disturbance=None):
 def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: ArrayLike | Callable | None = None,
              controller=None, setpoint: ArrayLike | Callable | None = None, actuators="default",
              current: Current | None = None, disturbance: Callable | None = None, thrusters=None,
-             thruster_controller=None, method: str = DEFAULT_METHOD, rtol: float = 1e-3,
+             thruster_controller=None, guidance=None, method: str = DEFAULT_METHOD, rtol: float = 1e-3,
              atol: float | ArrayLike | None = None, max_step: float = math.inf, t_eval: ArrayLike | None = None,
              n_points: int | None = None, dt: float = 0.005, progress: Callable[[float], None] | None = None,
              cancel=None) -> SimulationResult:
@@ -172,6 +184,9 @@ def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: Arra
     thrusters, thruster_controller : blocks, optional
         A thruster model (another name for ``actuators``) and a thruster
         controller between the controller and it; see :func:`build_plant`.
+    guidance : guidance, optional
+        Path following (``rda.guidance.LineOfSight``) in front of ``controller``;
+        the set point (default zeros) is then an offset on the guidance's.
     method : str
         One of :data:`METHODS`; default :data:`DEFAULT_METHOD`.
     rtol : float
@@ -219,7 +234,7 @@ def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: Arra
             raise ConfigurationError(f"dt = {dt:g} s needs {t_final / dt:.3g} RK4 steps over {t_final:g} s; "
                                      f"RDA takes at most {MAX_STEPS:g}: choose dt >= {t_final / MAX_STEPS:.3g} s")
     plant = build_plant(model, controller, actuators, current, disturbance, thrusters=thrusters,
-                        thruster_controller=thruster_controller)
+                        thruster_controller=thruster_controller, guidance=guidance)
     names = plant.state_names
     y0 = _initial_state(plant, x0)
     u_of, _ = _input_function(plant, inputs, setpoint, t_final, disturbance)

@@ -35,11 +35,6 @@ STATE_NAMES = ("s_los", "yint_los", "zint_los")
 STATE_UNITS = ("m", "s", "s")
 
 
-def _bucket(n):
-    """Parameter-vector length padded to a power of two (>= 1024): one compiled chain per bucket."""
-    return max(1024, 1 << (int(n) - 1).bit_length())
-
-
 class LineOfSight:
     """LOS / ILOS path-following guidance on a :class:`~rda_core.guidance.Pipeline`.
 
@@ -109,17 +104,14 @@ class LineOfSight:
 
     # ------------------------------------------------------------------ the law's parameters
     def parameters(self):
-        """The law's parameter vector (layout in :mod:`rda_core.laws.guidance`), zero-padded to a power of two."""
+        """The law's parameter vector (layout in :mod:`rda_core.laws.guidance`)."""
         ds, xyz, chi, tz = self.pipe.table()
         n = len(chi)
         head = np.zeros(HEADER)
         head[:14] = [n, ds, self.pipe.length, self.speed, self.lookahead, self.integral, self.vertical_integral,
                      self.lead, self.window, 0.0 if self.depth is None else 1.0,
                      0.0 if self.depth is None else self.depth, self.offset, self.band, self.approach]
-        p = np.concatenate([head, xyz[:, 0], xyz[:, 1], xyz[:, 2], chi, tz])
-        out = np.zeros(_bucket(p.size))
-        out[:p.size] = p
-        return out
+        return np.concatenate([head, xyz[:, 0], xyz[:, 1], xyz[:, 2], chi, tz])
 
     def initial_state(self):
         return np.array([self.start, 0.0, 0.0])
@@ -191,10 +183,10 @@ class GuidedController:
         B.require_matrix_vehicle(vehicle, "guidance")
         inner = self.controller.bind(vehicle, actuators)
         pg = self.guidance.parameters()
-        law = jit.chained_law(LAW, len(STATE_NAMES), len(pg), 6, inner.law)
+        law = jit.chained_law(LAW, len(STATE_NAMES), 6, inner.law)
         atol = (1e-6,) * len(STATE_NAMES) + tuple(getattr(inner, "default_atol", (1e-6,) * len(inner.state_names)))
         x0 = np.concatenate([self.guidance.initial_state(), inner.initial_state()])
-        return GuidedBound(self, law, np.concatenate([pg, inner.parameters()]),
+        return GuidedBound(self, law, jit.chained_parameters(pg, inner.parameters()),
                            STATE_NAMES + tuple(inner.state_names), STATE_UNITS + tuple(inner.state_units),
                            len(inner.output_names), atol, x0)
 

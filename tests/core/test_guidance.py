@@ -165,7 +165,7 @@ def _run(case, controller):
     if case == "straight_current":
         pipe = G.Pipeline.straight(60, depth=5.0)
         los = G.LineOfSight(pipe, lookahead=3.0, speed=0.2, integral=0.5)
-        res = rda.simulate(rov, 360, controller=los.guide(ctrl), current=rda.Current(0.2, 1.57))
+        res = rda.simulate(rov, 360, controller=ctrl, guidance=los, current=rda.Current(0.2, 1.57))
     else:
         pipe = _curved()
         los = G.LineOfSight(pipe, lookahead=3.0, speed=0.3, integral=0.5)
@@ -239,3 +239,10 @@ def test_bad_guidance_arguments():
         G.LineOfSight(pipe, speed=-1)
     with pytest.raises(rda.ConfigurationError, match="Pipeline"):
         G.LineOfSight([(0, 0, 0), (1, 0, 0)])
+
+
+def test_guidance_needs_a_controller():
+    rov = rda.vehicles.load("rrc_rov2")
+    los = rda.guidance.LineOfSight(rda.guidance.Pipeline.straight(20.0), lookahead=3.0, speed=0.2)
+    with pytest.raises(rda.ConfigurationError, match="needs a controller"):
+        rda.simulate(rov, 10.0, guidance=los)
