@@ -148,11 +148,8 @@ class BatchResult:
             for j, tj in enumerate(self.t):
                 lines.append(",".join([str(k), repr(float(tj))] + [repr(float(v)) for v in self.x[k, j]]))
         text = "\n".join(lines) + "\n"
-        if path is None:
-            return text
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        return None
+        from rda_core.simulation import text_or_file
+        return text_or_file(text, path)
 
 
 def _default_step(samples, lam, plant):

@@ -363,6 +363,15 @@ def _check_divergence(t, X, names):
             t=float(t[k]), state=names[i])
 
 
+def text_or_file(text: str, path=None):
+    """Return ``text`` when ``path`` is None, else write it there (UTF-8) and return None."""
+    if path is None:
+        return text
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    return None
+
+
 class SimulationResult:
     """What :func:`simulate` returns.
 
@@ -484,11 +493,7 @@ class SimulationResult:
         data = np.column_stack([a for _, _, a in cols])
         lines = [header] + [",".join(repr(float(v)) for v in row) for row in data]
         text = "\n".join(lines) + "\n"
-        if path is None:
-            return text
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        return None
+        return text_or_file(text, path)
 
     def to_json(self, path=None):
         """Write (or return) JSON: ``{"meta": {...}, "signals": {name: {"unit", "values"}}}``."""
@@ -498,8 +503,4 @@ class SimulationResult:
             "signals": {n: {"unit": u, "values": a.tolist()} for n, u, a in self.columns()},
         }
         text = json.dumps(doc)
-        if path is None:
-            return text
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        return None
+        return text_or_file(text, path)
