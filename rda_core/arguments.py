@@ -83,6 +83,15 @@ def array(name, value, shape=None, bound=None, unit=""):
     return arr
 
 
+def vector(name, value, max_size, bound=None, unit="", what="values"):
+    """A 1-D array of 1 to ``max_size`` real numbers (checked as :func:`array`)."""
+    arr = array(name, value, bound=bound, unit=unit)
+    if arr.ndim != 1 or not 1 <= arr.size <= max_size:
+        raise ConfigurationError(f"{name} must be a 1-D list of 1 to {max_size:,} {what}"
+                                 f"{f' [{unit}]' if unit else ''}, got shape {arr.shape}")
+    return arr
+
+
 def callback(name, value, attribute=None):
     """None, a callable, or (with ``attribute``) an object with that method (e.g. a ``threading.Event``)."""
     if value is None:
@@ -161,5 +170,5 @@ def names(name, value, allowed, what="names", allow_empty=False):
     return tuple(items)
 
 
-__all__ = ["is_real", "real", "count", "array", "callback", "frequencies", "tolerance", "names",
+__all__ = ["is_real", "real", "count", "array", "vector", "callback", "frequencies", "tolerance", "names",
            "MAX_FREQUENCIES"]

@@ -163,10 +163,7 @@ def coupling_discs(vehicle, speeds=None, direction=None):
     if speeds is None:
         speeds = np.linspace(0.01, 0.2, 20)
     else:
-        speeds = Arg.array("speeds", speeds, bound=MAX_SPEED, unit="m/s or rad/s")
-        if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_SPEEDS:
-            raise ConfigurationError(f"speeds must be a 1-D list of 1 to {MAX_SPEEDS:,} speeds [m/s, rad/s], got "
-                                     f"shape {speeds.shape}")
+        speeds = Arg.vector("speeds", speeds, MAX_SPEEDS, bound=MAX_SPEED, unit="m/s or rad/s", what="speeds")
     if direction is None:
         direction = np.ones(6)
     else:

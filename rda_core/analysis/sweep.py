@@ -66,10 +66,8 @@ def input_sweep(vehicle, amplitudes=None, thrusters=(0, 1), t_final=60.0, patter
     if amplitudes is None:
         amplitudes = np.arange(5.0, 75.0, 5.0)
     else:
-        amplitudes = Arg.array("amplitudes", amplitudes, bound=MAX_AMPLITUDE, unit="N")
-        if amplitudes.ndim != 1 or not 1 <= amplitudes.size <= MAX_AMPLITUDES:
-            raise ConfigurationError(f"amplitudes must be a 1-D list of 1 to {MAX_AMPLITUDES} thrusts [N], got "
-                                     f"shape {amplitudes.shape}")
+        amplitudes = Arg.vector("amplitudes", amplitudes, MAX_AMPLITUDES, bound=MAX_AMPLITUDE, unit="N",
+                                what="thrusts")
     results = []
     for a in amplitudes:
         cmd = np.zeros(n)
