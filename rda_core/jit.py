@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 #: bump when the template below changes
-_TEMPLATE_VERSION = "3"
+_TEMPLATE_VERSION = "4"
 _LAWS_DIR = Path(__file__).with_name("laws")
 
 
@@ -171,7 +171,9 @@ def _source(w):
     for ref, alias in ((w.actuators, "actuator_law"), (w.drive, "drive_law"), (w.controller, "controller_law")):
         if ref:
             L.append(_import_line(ref, alias))
-    L += ["", "", "@njit(cache=True)", "def rhs(t, x, r, pv, pa, pd, pc, dx, sig):", f"    xv = x[0:{nv}]"]
+    # the vehicle's states are x[0:nv]: laws read only the first nv entries of xv, so x itself is passed
+    # (no view is made), and the vehicle writes dx[0:nv] of the whole dx
+    L += ["", "", "@njit(cache=True)", "def rhs(t, x, r, pv, pa, pd, pc, dx, sig):", "    xv = x"]
     if w.controller:
         L.append(f"    controller_law(t, x[{c0}:{c1}], r, xv, pc, dx[{c0}:{c1}], sig[0:{w.n_cmd}])")
     else:
@@ -187,7 +189,7 @@ def _source(w):
     if w.port:
         src = f"r[{r_ext}:{r_ext + 6}]" if w.external else "0.0"
         L.append(f"    sig[{i0 + w.n_in}:{i1}] = {src}")
-    L.append(f"    vehicle_law(t, xv, sig[{i0}:{i1}], xv, pv, dx[0:{nv}], sig[{y0}:{y1}])")
+    L.append(f"    vehicle_law(t, x, sig[{i0}:{i1}], x, pv, dx, sig[{y0}:{y1}])")
     L += ["", "", "@njit(cache=True)", "def _row(a, k):", "    return a[k] if a.shape[0] > 1 else a[0]", "",
           "", "@njit(cache=True, parallel=True)",
           "def rhs_batch(t, X, R, PV, PA, PD, PC, DX, SIG):",

@@ -9,7 +9,8 @@ sample's numbers with the *block signature*::
 
 ``t`` time [s]; ``x`` the block's own states; ``u`` its input signal (set
 point, commands, forces); ``xv`` the vehicle's states (what a controller
-measures, what a thruster sees of the flow); ``p`` the block's parameters as
+measures, what a thruster sees of the flow) — its first entries: a law may be
+handed a longer vector and must not depend on its length; ``p`` the block's parameters as
 one flat float64 vector (its layout is the block's business: the Python
 class packs it, the law reads it); ``dx`` (out) the state derivatives; ``y``
 (out) the output signal.  Laws write their outputs and return nothing.
