@@ -84,3 +84,208 @@ def test_event_loop_stays_free():
     asyncio.run(go())
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]
     assert max(gaps) < 0.5
+
+
+# ---------------------------------------------------------------------- the bounded pool
+def _span(seconds, report, cancel):
+    """Worker: its own start and end time (wall clock, comparable across processes)."""
+    import os
+    start = time.time()
+    time.sleep(seconds)
+    yield (start, time.time(), os.getpid())
+
+
+@pytest.fixture
+def small_pool(monkeypatch):
+    """A fresh pool of 2 workers (and 3 queue places) for this test."""
+    p = jobs.Pool(max_workers=2, max_queue=3)
+    monkeypatch.setattr(jobs, "_POOL", p)
+    monkeypatch.setattr(jobs, "_POOL_PID", __import__("os").getpid())
+    return p
+
+
+def test_pool_never_runs_more_than_its_maximum(small_pool):
+    positions = {}
+
+    async def go():
+        runs = []
+        for k in range(5):
+            job = jobs.Job("test")
+            positions[k] = []
+            runs.append(job.run(_span, (0.4,), on_queue=positions[k].append))
+        return await asyncio.gather(*runs)
+    out = [parts[0] for parts in asyncio.run(go())]
+    events = sorted([(s, 1) for s, _, _ in out] + [(e, -1) for _, e, _ in out])
+    running = peak = 0
+    for _, step in events:
+        running += step
+        peak = max(peak, running)
+    assert peak <= 2 and small_pool.peak == 2
+    assert len({pid for _, _, pid in out}) == 5  # a fresh process per job
+    # the overflow waited in the queue and was told its place (1 = next), then 0 when it started
+    assert max(max(p) for p in positions.values()) == 3
+    assert all(p[-1] == 0 for p in positions.values())
+    assert not small_pool.running and not small_pool.waiting
+
+
+def test_full_queue_refuses_with_a_message(small_pool):
+    async def go():
+        first = [asyncio.ensure_future(jobs.Job("test").run(_span, (0.5,))) for _ in range(5)]
+        await asyncio.sleep(0.1)
+        try:
+            with pytest.raises(jobs.JobRefused, match=r"server is busy: 2 jobs running and 3 waiting"):
+                await jobs.Job("test").run(_span, (0.1,))
+        finally:
+            await asyncio.gather(*first)
+    asyncio.run(go())
+
+
+def test_duration_1e_300_is_refused_before_any_worker_starts(small_pool):
+    from rda_app.runner import SimulationSpec, VehicleSource
+    spec = SimulationSpec(VehicleSource("rrc_rov2"), t_final=1e-300, method="RK45", rtol=1e-3,
+                          commands=(("constant", 0.0),) * 4)
+    job = jobs.Job("simulation")
+    t0 = time.monotonic()
+    with pytest.raises(jobs.JobRefused, match=r"t_final must be >= 1e-06 s, got 1e-300 s"):
+        asyncio.run(job.run(__import__("rda_app.runner", fromlist=["run_simulation"]).run_simulation, (spec,)))
+    assert time.monotonic() - t0 < 0.5
+    assert job.state == "failed" and job.pid is None and small_pool.peak == 0
+    for t_final in (float("nan"), 1e300):
+        with pytest.raises(jobs.JobRefused, match="t_final"):
+            asyncio.run(jobs.Job("simulation").run(_span, (spec._replace(t_final=t_final),)))
+
+
+def test_wall_clock_limit_per_kind_stops_the_job_with_a_message(monkeypatch):
+    monkeypatch.setitem(jobs.LIMITS, "test-short", 0.5)
+    job = jobs.Job("test-short")
+    assert job.limit == 0.5 and jobs.limit("no-such-kind") == jobs.DEFAULT_LIMIT
+    t0 = time.monotonic()
+    with pytest.raises(jobs.JobTimeout, match=r"took longer than 0.5 s, the limit for a test-short job"):
+        asyncio.run(job.run(_ignores_cancel))
+    assert time.monotonic() - t0 < 5 and job.state == "failed"
+
+
+def test_limits_from_the_environment(monkeypatch):
+    monkeypatch.setenv("RDA_JOB_LIMITS", "simulation=30, tune=1800,bad")
+    monkeypatch.setattr(jobs, "LIMITS", dict(jobs.LIMITS))
+    jobs._limits_from_env()
+    assert jobs.limit("simulation") == 30 and jobs.limit("tune") == 1800
+
+
+def _pid_gone(pid, timeout=10.0):
+    """Bounded poll: True once ``pid`` has exited (gone, or a zombie nobody reaped)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not jobs._alive(pid):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_job_is_cancelled_when_its_session_is_destroyed(small_pool):
+    from types import SimpleNamespace
+    pids = []
+
+    async def go():
+        job = jobs.Job("test", session="session-A")
+        other = jobs.Job("test", session="session-B")
+        a = asyncio.ensure_future(job.run(_count, (100_000,)))
+        b = asyncio.ensure_future(other.run(_span, (1.0,)))
+        while job.pid is None or job.fraction == 0:
+            await asyncio.sleep(0.02)
+        pids.append(job.pid)
+        assert small_pool.session_jobs("session-A") == {job}
+        jobs._session_destroyed(SimpleNamespace(id="session-A"))   # what Bokeh calls
+        with pytest.raises(rda.SimulationCancelled, match="the browser session was closed"):
+            await a
+        assert job.state == "cancelled" and job.reason
+        await b   # another session's job is not touched
+        assert other.state == "done"
+    asyncio.run(go())
+    assert _pid_gone(pids[0])
+    assert small_pool.session_jobs("session-A") == set() and not small_pool._sessions
+
+
+def test_queued_job_of_a_closed_session_never_starts(small_pool):
+
+    async def go():
+        busy = [asyncio.ensure_future(jobs.Job("test").run(_span, (0.6,))) for _ in range(2)]
+        await asyncio.sleep(0.1)
+        job = jobs.Job("test", session="closed")
+        queued = asyncio.ensure_future(job.run(_span, (0.1,)))
+        await asyncio.sleep(0.1)
+        assert job.state == "queued" and job.position == 1
+        small_pool.cancel_session("closed")
+        with pytest.raises(rda.SimulationCancelled, match="while waiting"):
+            await queued
+        assert job.pid is None
+        await asyncio.gather(*busy)
+    asyncio.run(go())
+
+
+def test_the_session_hook_is_registered_with_panel(monkeypatch):
+    """In a server, a job belongs to the current session and pn.state.on_session_destroyed is hooked once."""
+    from types import SimpleNamespace
+
+    import panel as pn
+    registered = []
+    doc = SimpleNamespace(session_context=SimpleNamespace(id="sess-1"))
+    monkeypatch.setattr(pn.state, "on_session_destroyed", registered.append)
+    monkeypatch.setattr(type(pn.state), "curdoc", property(lambda self: doc))
+    monkeypatch.setattr(jobs, "_WATCHED", set())
+    assert jobs.Job("test").session == "sess-1" and jobs.Job("test").session == "sess-1"
+    assert registered == [jobs._session_destroyed]
+
+
+KILL_SCRIPT = r"""
+import asyncio, os, sys, time
+from multiprocessing import forkserver
+from rda_app import jobs
+
+def forever(report, cancel):
+    yield os.getpid()
+    while True:          # ignores cancel: only the parent-death check can end it
+        time.sleep(0.05)
+
+async def main():
+    jobs.set_max_workers(3)
+    seen = []
+    for _ in range(3):
+        asyncio.ensure_future(jobs.Job("test").run(forever, on_part=seen.append))
+    deadline = time.monotonic() + 60
+    while len(seen) < 3 and time.monotonic() < deadline:
+        await asyncio.sleep(0.02)
+    print(" ".join(map(str, seen)), forkserver._forkserver._forkserver_pid, flush=True)
+    await asyncio.sleep(120)
+
+if __name__ == "__main__":
+    asyncio.run(main())
+"""
+
+
+def test_sigkill_of_the_server_leaves_no_worker_behind(tmp_path):
+    """The pool in a subprocess (as in panel serve), three running workers, kill -9: all of them go."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    script = tmp_path / "server.py"
+    script.write_text(KILL_SCRIPT)
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        line = proc.stdout.readline()
+        pids = [int(p) for p in line.split()]
+        assert len(pids) == 4, line  # three workers and the forkserver
+        assert all(jobs._alive(p) for p in pids)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+        t0 = time.monotonic()
+        assert all(_pid_gone(p) for p in pids), [p for p in pids if jobs._alive(p)]
+        assert time.monotonic() - t0 < 10
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait(10)
