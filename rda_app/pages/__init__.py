@@ -29,6 +29,7 @@ PAGES = (
     PageSpec("tuner", "Controller tuner", "rda_app.pages.tuner:TunerPage"),
     PageSpec("identification", "Identification", "rda_app.pages.identification:IdentificationPage"),
     PageSpec("thrusters", "Thrusters", "rda_app.pages.thrusters:ThrustersPage"),
+    PageSpec("pipeline", "Pipeline", "rda_app.pages.pipeline:PipelinePage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 
