@@ -6,7 +6,11 @@
   which names the parameter and its limit;
 * :func:`check` - every edited value checked on its own, so each field's
   problem is reported by its name;
-* :func:`step_response` - ``th.response(command, t_final, u_a, n_points)``;
+* :func:`step_response` - ``th.response(command, t_final, u_a, n_points, controller)``: a step,
+  ramp or sine (:class:`Shape`), open loop or through a thruster controller
+  (``rda.thrusters.controller(mode, thrusters=th)``; the command is then the thrust demand [N]);
+* :func:`tracking` - each controller mode's thrust-demand step at a low and a high advance speed:
+  mean ``P_el`` and RMS of ``T - command`` of the returned arrays;
 * :func:`steady_curves` - ``th.steady_thrust`` against the command and, in
   four quadrants, against the advance speed.
 
@@ -159,34 +163,163 @@ def command_for(th, fraction):
     return fraction * hi if fraction >= 0 else -fraction * lo
 
 
+#: the drive between the page's command and the thruster: open loop or a thruster controller of the core
+DRIVES = ("open_loop",) + tuple(rda.thrusters.CONTROLLERS)
+DRIVE_TITLES = {"open_loop": "Open loop (physical command)", "shaft_speed": "Shaft-speed control",
+                "torque": "Torque control", "power": "Power control", "combined": "Combined torque/power control"}
+#: input shapes of the response
+SHAPES = {"step": "Step", "ramp": "Ramp", "sine": "Sine"}
+#: extra columns of the response: key -> (title, unit) (u_p only for axial_flow; command as returned)
+EXTRA_SIGNALS = {"u_p": ("Axial flow", "m/s"), "command": ("Command (thrust demand with a controller)", "")}
+
+
 class StepSpec(NamedTuple):
-    """The step of the response plots."""
+    """The input of the response plots.
+
+    ``fraction`` is the level as a fraction of each model's command range (open loop);
+    ``demand`` the thrust demand [N] (with a controller).  The ramp rises from 0 at ``rate``
+    (level units per second: fraction/s open loop, N/s with a controller) and holds the level;
+    the sine is ``level + amplitude sin(2 pi frequency t)``.
+    """
 
     fraction: float = 0.8      # of the command range
     u_a: float = 0.0           # m/s
     t_final: float = 0.5       # s
     n_points: int = 201
+    shape: str = "step"
+    rate: float = 4.0          # fraction/s or N/s
+    amplitude: float = 0.2     # fraction or N
+    frequency: float = 4.0     # Hz
+    drive: str = "open_loop"
+    demand: float = 40.0       # N
+
+    @property
+    def controlled(self):
+        return self.drive != "open_loop"
+
+    @property
+    def level(self):
+        return self.demand if self.controlled else self.fraction
 
 
-def step_response(th, spec):
-    """``th.response(command, t_final, u_a, n_points)`` at ``spec.fraction`` of the command range."""
-    return th.response(command_for(th, spec.fraction), t_final=spec.t_final, u_a=spec.u_a, n_points=spec.n_points)
+class Shape:
+    """The input as a function of time ``t -> value`` (in the level's unit): ramp or sine."""
+
+    def __init__(self, shape, level, rate=0.0, amplitude=0.0, frequency=1.0):
+        self.shape, self.level = shape, float(level)
+        self.rate, self.amplitude, self.frequency = float(rate), float(amplitude), float(frequency)
+
+    def __call__(self, t):
+        if self.shape == "ramp":
+            return math.copysign(min(self.rate * t, abs(self.level)), self.level)
+        if self.shape == "sine":
+            return self.level + self.amplitude * math.sin(2.0 * math.pi * self.frequency * t)
+        return self.level
 
 
-def response_data(thrusters, spec):
-    """Columns ``t`` and ``<model>__<signal>`` of the step responses of ``thrusters`` (name -> model)."""
+class OpenLoopCommand:
+    """The physical command of ``th`` following a shape given as a fraction of its command range."""
+
+    def __init__(self, th, shape):
+        self.lo, self.hi = (float(v) for v in th.input_limits[0])
+        self.shape = shape
+
+    def __call__(self, t):
+        f = self.shape(t)
+        return f * self.hi if f >= 0 else -f * self.lo
+
+
+def command_of(th, spec):
+    """What ``th.response`` gets as ``command``: a constant for a step, else a function of time."""
+    if spec.shape == "step":
+        return float(spec.demand) if spec.controlled else command_for(th, spec.fraction)
+    shape = Shape(spec.shape, spec.level, spec.rate, spec.amplitude, spec.frequency)
+    return shape if spec.controlled else OpenLoopCommand(th, shape)
+
+
+def controller_for(th, mode):
+    """``rda.thrusters.controller(mode, thrusters=th)`` (an RDAError says why a model has none)."""
+    return rda.thrusters.controller(mode, thrusters=th)
+
+
+def controllers(thrusters, mode):
+    """``(ok, refused)``: name -> controller of ``mode``, and name -> the core's reason for the others."""
+    ok, refused = {}, {}
+    for name, th in thrusters.items():
+        if not has_response(th):
+            continue
+        try:
+            ok[name] = controller_for(th, mode)
+        except rda.RDAError as exc:
+            refused[name] = str(exc)
+    return ok, refused
+
+
+def step_response(th, spec, controller=None):
+    """``th.response(command, t_final, u_a, n_points, controller)`` for the spec's input and drive."""
+    return th.response(command_of(th, spec), t_final=spec.t_final, u_a=spec.u_a, n_points=spec.n_points,
+                       controller=controller)
+
+
+def response_data(thrusters, spec, drives=None):
+    """Columns ``t`` and ``<model>__<signal>`` of the responses of ``thrusters`` (name -> model).
+
+    ``drives`` (name -> controller) when ``spec.drive`` is a controller; the models without one are skipped.
+    """
     data, t = {}, None
     for name, th in thrusters.items():
         if not has_response(th):
             continue
-        r = step_response(th, spec)
+        ctrl = None
+        if spec.controlled:
+            ctrl = (drives or {}).get(name)
+            if ctrl is None:
+                continue
+        r = step_response(th, spec, ctrl)
         t = r["t"]
-        for key in SIGNALS:
-            data[f"{name}__{key}"] = np.asarray(r[key], dtype=float)
+        for key in (*SIGNALS, *EXTRA_SIGNALS):
+            if key in r:
+                data[f"{name}__{key}"] = np.asarray(r[key], dtype=float)
     if t is None:
         t = np.linspace(0.0, spec.t_final, spec.n_points)
     data["t"] = np.asarray(t, dtype=float)
     return data
+
+
+class TrackingSpec(NamedTuple):
+    """The thrust-tracking comparison: a thrust-demand step from rest at two advance speeds."""
+
+    model: str = "axial_flow"
+    demand: float = 40.0                 # N
+    speeds: tuple = (0.0, 1.0)           # m/s (low, high)
+    t_final: float = 0.5
+    n_points: int = 201
+
+
+def tracking(th, spec):
+    """For each controller mode and advance speed: ``th.response(demand, ..., controller=...)`` summarised.
+
+    Rows ``{"mode", "u_a", "P_el_mean", "T_rms_error", "T_final", "note"}``: the mean of the returned
+    ``P_el``, the RMS of the returned ``T - command`` after the step (t > 0) and the last ``T``; a mode
+    the core refuses for this model has the core's reason in ``note`` and no numbers.
+    """
+    rows = []
+    for mode in rda.thrusters.CONTROLLERS:
+        try:
+            ctrl = controller_for(th, mode)
+        except rda.RDAError as exc:
+            rows.append({"mode": mode, "u_a": None, "P_el_mean": None, "T_rms_error": None, "T_final": None,
+                         "note": str(exc)})
+            continue
+        for u_a in spec.speeds:
+            r = th.response(float(spec.demand), t_final=spec.t_final, u_a=float(u_a), n_points=spec.n_points,
+                            controller=ctrl)
+            after = r["t"] > 0.0
+            err = r["T"][after] - r["command"][after]
+            rows.append({"mode": mode, "u_a": float(u_a), "P_el_mean": float(np.mean(r["P_el"])),
+                         "T_rms_error": float(np.sqrt(np.mean(err ** 2))), "T_final": float(r["T"][-1]),
+                         "note": ""})
+    return rows
 
 
 #: fractions of the command range of the thrust-command curve, advance speeds [m/s] of the four quadrants
@@ -214,14 +347,16 @@ def steady_curves(thrusters, fraction, u_a):
     return by_command, by_speed
 
 
-def csv_text(data, names):
-    """The response columns as CSV with a ``name [unit]`` header."""
+def csv_text(data, names, command_unit="model's unit"):
+    """The response columns as CSV with a ``name [unit]`` header (``command_unit``: N with a controller)."""
     import csv
     import io
     cols = [("t [s]", data["t"])]
     for name in names:
-        for key, (_, unit) in SIGNALS.items():
+        for key, (_, unit) in {**SIGNALS, **EXTRA_SIGNALS}.items():
             col = data.get(f"{name}__{key}")
+            if key == "command":
+                unit = command_unit
             if col is not None:
                 cols.append((f"{name} {key} [{unit}]", col))
     buf = io.StringIO()

@@ -1,7 +1,8 @@
 """Bokeh plots of the Thrusters page: step responses and steady thrust, several models overlaid.
 
 Three ColumnDataSources, found in the browser by name: ``rda-thrusters-response``
-(``t`` and ``<model>__<signal>``), ``rda-thrusters-steady-command`` (``frac`` and
+(``t`` and ``<model>__<signal>``, with ``<model>__command`` the command or thrust demand and
+``<model>__u_p`` the axial flow of axial_flow), ``rda-thrusters-steady-command`` (``frac`` and
 ``<model>__T``, ``<model>__c``) and ``rda-thrusters-steady-speed`` (``u_a`` and
 ``<model>__fwd``, ``<model>__rev``).  Model names are the core's fixed
 identifiers; the figures are rebuilt only when the set of models changes,
@@ -25,7 +26,7 @@ RESPONSE_FIGURES = (("Thrust", "N", ("T",)), ("Shaft speed", "rev/s", ("n",)), (
                     ("Motor current", "A", ("i",)),
                     ("Power (electrical solid, shaft dashed)", "W", ("P_el", "P_shaft")))
 COLORS = {name: Category10_10[i % 10] for i, name in enumerate(tm.models())}
-MIN_SPAN = {"N": 0.1, "rev/s": 0.1, "N m": 0.01, "A": 0.1, "W": 1.0}
+MIN_SPAN = {"N": 0.1, "rev/s": 0.1, "N m": 0.01, "A": 0.1, "W": 1.0, "m/s": 0.01}
 
 
 def _legend_above(fig, items):
@@ -47,20 +48,28 @@ class ThrusterPlots(pn.viewable.Viewer):
         self.steady_command = ColumnDataSource(data={"frac": []}, name=STEADY_COMMAND)
         self.steady_speed = ColumnDataSource(data={"u_a": []}, name=STEADY_SPEED)
         self.models = ()
+        self.key = None
         self.response_pane = pn.Column(sizing_mode="stretch_width")
         self.steady_pane = pn.Column(sizing_mode="stretch_width")
 
     # ------------------------------------------------------------------ figures
-    def _response_figures(self, models, x_range=None):
+    def _response_figures(self, models, controlled=False, u_p=(), x_range=None):
+        """The response figures; with a controller the thrust figure has the demand (dashed), and the
+        axial-flow figure is added for the models in ``u_p``."""
         figs = []
-        for title, unit, keys in RESPONSE_FIGURES:
+        specs = list(RESPONSE_FIGURES)
+        if controlled:
+            specs[0] = ("Thrust (demand dashed)", "N", ("T", "command"))
+        if u_p:
+            specs.append(("Axial flow at the propeller u_p", "m/s", ("u_p",)))
+        for title, unit, keys in specs:
             kw = {"x_range": x_range} if x_range is not None else {}
             fig = figure(title=title, height=230, sizing_mode="stretch_width", x_axis_label="t [s]",
                          y_axis_label=f"{title.split(' (')[0]} [{unit}]", tools=_tool(), **kw)
             fig.y_range.min_interval = MIN_SPAN.get(unit, 0.01)
             x_range = fig.x_range
             items = []
-            for name in models:
+            for name in (u_p if keys == ("u_p",) else models):
                 for j, key in enumerate(keys):
                     col = f"{name}__{key}"
                     r = fig.line("t", col, source=self.source, color=COLORS[name], line_width=2,
@@ -100,16 +109,22 @@ class ThrusterPlots(pn.viewable.Viewer):
         return [fc, fs]
 
     # ------------------------------------------------------------------ data
-    def show_response(self, data, models, response_models):
-        """Replace the response data (``tm.response_data``); rebuild the figures for a new set of models."""
-        with_document_lock(self._show_response, data, tuple(models), tuple(response_models))
+    def show_response(self, data, models, response_models, controlled=False):
+        """Replace the response data (``tm.response_data``); rebuild the figures for a new set of models
+        (or a change between open loop and a controller, or of the models with an axial flow)."""
+        with_document_lock(self._show_response, data, tuple(models), tuple(response_models), controlled)
 
-    def _show_response(self, data, models, response_models):
-        if tuple(models) != self.models:
-            self.models = tuple(models)
+    def _show_response(self, data, models, response_models, controlled=False):
+        u_p = tuple(m for m in response_models if f"{m}__u_p" in data)
+        key = (tuple(models), tuple(response_models), bool(controlled), u_p)
+        if key != self.key:
+            models_changed = tuple(models) != self.models
+            self.key, self.models = key, tuple(models)
             self.source.data = data
             self.response_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
-                                          for f in self._response_figures(response_models)]
+                                          for f in self._response_figures(response_models, controlled, u_p)]
+            if not models_changed:
+                return
             self.steady_command.data = {"frac": [], **{f"{m}__{k}": [] for m in models for k in ("T", "c")}}
             self.steady_speed.data = {"u_a": [], **{f"{m}__{k}": [] for m in models for k in ("fwd", "rev")}}
             self.steady_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")

@@ -4,7 +4,13 @@ All numbers come from :mod:`rda_core.identification` (``frequency_response``
 in a worker process with progress and Cancel, then ``compare_with_linear``);
 the page collects the choices, draws the Bode plot of the measured points
 against the model and the error table.  Names from a vehicle file are shown
-as text (escaped).
+as text (escaped).  The settings are checked on the page first (a bad field is
+named with its limit, no worker is started).
+
+The Bode plot's data are one ColumnDataSource named ``rda-ident-bode`` (found
+in the browser by name): ``w`` [rad/s], the measured response ``re_m``/``im_m``
+(``FrequencyAnalysis.response``), its gain ``gm`` [dB] and unwrapped phase
+``pm`` [deg], and the linear model's ``gl``, ``pl``.
 """
 
 from typing import NamedTuple
@@ -17,7 +23,7 @@ from bokeh.plotting import figure
 
 import rda_core as rda
 from rda_app import jobs
-from rda_app.components.errors import describe
+from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.components.vehicle_picker import VehiclePicker
 from rda_app.document import run_locked, with_document_lock
@@ -57,13 +63,20 @@ def run_sweep(spec, report=None, cancel=None):
            "wall_time": fra.wall_time, "engine": fra.engine, "input": fra.input, "output": fra.output}
 
 
-def bode_figures(part):
-    """Gain [dB] and phase [deg] figures of measured points against the model."""
-    w = np.asarray(part["omega"])
+BODE = "rda-ident-bode"
+
+
+def bode_data(part):
+    """The Bode plot's columns from a sweep result (the core's complex responses)."""
+    w = np.asarray(part["omega"], dtype=float)
     meas, model = np.asarray(part["measured"]), np.asarray(part["model"])
-    src = ColumnDataSource({"w": w, "gm": 20 * np.log10(np.abs(meas)), "gl": 20 * np.log10(np.abs(model)),
-                            "pm": np.degrees(np.unwrap(np.angle(meas))),
-                            "pl": np.degrees(np.unwrap(np.angle(model)))})
+    return {"w": w, "re_m": meas.real.astype(float), "im_m": meas.imag.astype(float),
+            "gm": 20 * np.log10(np.abs(meas)), "gl": 20 * np.log10(np.abs(model)),
+            "pm": np.degrees(np.unwrap(np.angle(meas))), "pl": np.degrees(np.unwrap(np.angle(model)))}
+
+
+def bode_figures(src):
+    """Gain [dB] and phase [deg] figures of measured points against the model (``src``: :func:`bode_data`)."""
     gain = figure(x_axis_type="log", height=260, sizing_mode="stretch_width", title="Gain",
                   x_axis_label="omega [rad/s]", y_axis_label="gain [dB]")
     gain.line("w", "gl", source=src, legend_label="linear model", line_width=2, color="#1f77b4")
@@ -90,14 +103,22 @@ class IdentificationPage(pn.viewable.Viewer):
         self.picker = VehiclePicker()
         self.input = pn.widgets.Select(name="Input")
         self.output = pn.widgets.Select(name="Output")
-        self.w_min = pn.widgets.FloatInput(name="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01)
-        self.w_max = pn.widgets.FloatInput(name="Highest frequency [rad/s]", value=10.0, start=1e-4, step=1.0)
-        self.n_w = pn.widgets.IntInput(name="Frequencies", value=20, start=1, end=200)
-        self.amplitude = pn.widgets.FloatInput(name="Amplitude (input unit)", value=5.0, start=0.0, step=1.0)
-        self.settle = pn.widgets.IntInput(name="Settling cycles", value=5, start=0, end=1000)
-        self.cycles = pn.widgets.IntInput(name="Measured cycles", value=10, start=1, end=1000)
-        self.noise = pn.widgets.FloatInput(name="Output noise (std, output unit)", value=0.0, start=0.0, step=1e-3)
-        self.seed = pn.widgets.IntInput(name="Seed", value=0, start=0)
+        self.w_min = pn.widgets.FloatInput(name="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01,
+                                       css_classes=["rda-ident-wmin"])
+        self.w_max = pn.widgets.FloatInput(name="Highest frequency [rad/s]", value=10.0, start=1e-4, step=1.0,
+                                       css_classes=["rda-ident-wmax"])
+        self.n_w = pn.widgets.IntInput(name="Frequencies", value=20, start=1, end=200,
+                                       css_classes=["rda-ident-nw"])
+        self.amplitude = pn.widgets.FloatInput(name="Amplitude (input unit)", value=5.0, start=0.0, step=1.0,
+                                       css_classes=["rda-ident-amplitude"])
+        self.settle = pn.widgets.IntInput(name="Settling cycles", value=5, start=0, end=1000,
+                                       css_classes=["rda-ident-settle"])
+        self.cycles = pn.widgets.IntInput(name="Measured cycles", value=10, start=1, end=1000,
+                                       css_classes=["rda-ident-cycles"])
+        self.noise = pn.widgets.FloatInput(name="Output noise (std, output unit)", value=0.0, start=0.0, step=1e-3,
+                                       css_classes=["rda-ident-noise"])
+        self.seed = pn.widgets.IntInput(name="Seed", value=0, start=0,
+                                       css_classes=["rda-ident-seed"])
         self.run_button = pn.widgets.Button(name="Run sweep", button_type="primary", css_classes=["rda-ident-run"])
         self.cancel_button = pn.widgets.Button(name="Cancel", button_type="warning", disabled=True,
                                                css_classes=["rda-cancel"])
@@ -105,6 +126,9 @@ class IdentificationPage(pn.viewable.Viewer):
         self.alert = Message(css_classes=["rda-ident-error"])
         self.status = pn.pane.HTML('<span class="rda-status">Choose a plant and press Run sweep.</span>')
         self.body = pn.Column(sizing_mode="stretch_width")
+        self.source = ColumnDataSource({k: [] for k in ("w", "re_m", "im_m", "gm", "gl", "pm", "pl")}, name=BODE)
+        self._figures = None
+        self.part = None
         self._job = None
         self._percent = -1
         self.run_button.on_click(self.run)
@@ -128,10 +152,27 @@ class IdentificationPage(pn.viewable.Viewer):
         self.output.value = "u" if "u" in plant.state_names else plant.state_names[0]
 
     def spec(self):
-        def need(widget):
-            if widget.value is None:
-                raise rda.ConfigurationError(f"{widget.name}: give a value")
-            return widget.value
+        """The sweep's settings; an ``InputError`` names a bad field and its limit."""
+        def need(widget, lo=None, hi=None, above=None):
+            v = widget.value
+            if v is None or (isinstance(v, float) and not np.isfinite(v)):
+                raise InputError(f"{widget.name}: give a value")
+            if above is not None and not v > above:
+                raise InputError(f"{widget.name}: must be > {above:g}, got {v:g}")
+            if lo is not None and v < lo or hi is not None and v > hi:
+                raise InputError(f"{widget.name}: must be between {lo:g} and {hi:g}, got {v:g}")
+            return v
+        need(self.w_min, above=0.0)
+        need(self.w_max, above=0.0)
+        if not self.w_min.value < self.w_max.value:
+            raise InputError(f"{self.w_min.name}: must be below the highest frequency ({self.w_max.value:g} "
+                             f"rad/s), got {self.w_min.value:g}")
+        need(self.n_w, 1, 200)
+        need(self.amplitude, above=0.0)
+        need(self.settle, 0, 1000)
+        need(self.cycles, 1, 1000)
+        need(self.noise, 0.0, 1e6)
+        need(self.seed, 0, 2 ** 32 - 1)
         return SweepSpec(self.picker.source, str(self.input.value), str(self.output.value), float(need(self.w_min)),
                          float(need(self.w_max)), int(need(self.n_w)), float(need(self.amplitude)),
                          int(need(self.settle)), int(need(self.cycles)), float(need(self.noise)),
@@ -146,7 +187,7 @@ class IdentificationPage(pn.viewable.Viewer):
         except Exception as exc:  # noqa: BLE001
             await run_locked(self.alert.show, describe("Settings", exc))
             return
-        self._job = job = jobs.Job()
+        self._job = job = jobs.Job("identification")
         await run_locked(self._set_running, True)
         try:
             await job.run(run_sweep, (spec,), on_part=self._on_part, on_progress=self._on_progress)
@@ -184,13 +225,16 @@ class IdentificationPage(pn.viewable.Viewer):
         """Bode plot and error table of one sweep result."""
         import pandas as pd
         self.runs += 1
-        gain, phase = bode_figures(part)
+        self.part = part
+        self.source.data = bode_data(part)
+        if self._figures is None:
+            self._figures = [pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in bode_figures(self.source)]
+        gain, phase = self._figures
         table = pd.DataFrame(part["rows"])
         self.status.object = (f'<span class="rda-ident-summary" data-runs="{self.runs}">Sweep {self.runs}: '
                               f'{esc(part["input"])} &rarr; {esc(part["output"])}, {len(part["omega"])} '
                               f'frequencies, {esc(part["engine"])} engine, {part["wall_time"]:.2f} s.</span>')
-        self.body.objects = [pn.pane.Bokeh(gain, sizing_mode="stretch_width"),
-                             pn.pane.Bokeh(phase, sizing_mode="stretch_width"),
+        self.body.objects = [gain, phase,
                              pn.pane.Markdown("**Measured against rda.linearize at the same operating point**"),
                              pn.pane.DataFrame(table, index=False, float_format="{:.5g}".format,
                                                css_classes=["rda-table", "rda-ident-table"])]

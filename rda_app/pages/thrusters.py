@@ -2,16 +2,22 @@
 
 Choose a parameter set (RRC ROV II or the T200), the models to overlay and
 one model's constants to edit (with their units and sources).  The page shows
-the open-loop step response (``th.response``: thrust, shaft speed, torque,
-current, electrical and shaft power) at a fixed advance speed, and the steady
-thrust (``th.steady_thrust``) against the command and against the advance
-speed in four quadrants.  Every number comes from ``rda_core`` through
+the response (``th.response``: thrust, shaft speed, torque, current,
+electrical and shaft power, the axial flow u_p of axial_flow) to a step, ramp
+or sine, open loop or through a thruster controller
+(``rda.thrusters.controller(mode, thrusters=th)``, the command then being the
+thrust demand [N]) at a fixed advance speed; the steady thrust
+(``th.steady_thrust``) against the command and against the advance speed in
+four quadrants; and a thrust-tracking comparison of the controller modes (a
+thrust-demand step at a low and a high advance speed: mean electrical power
+and RMS thrust error of the returned arrays).  Every number comes from ``rda_core`` through
 :mod:`rda_app.components.thrusters_model`; a rejected constant is shown with
 the core's reason (its limit) and nothing is run until it is fixed.
 
-In a server the work runs in a thread, the latest settings win: the step
+In a server the work runs in a thread, the latest settings win: the
 response first (a few ms per model), then the steady-thrust curves (about
-0.4 s for five models).
+0.4 s for five models), then the tracking table (8 runs, only when its
+settings or the model changed).
 """
 
 import asyncio
@@ -54,6 +60,7 @@ class ThrustersPage(pn.viewable.Viewer):
     """
 
     data = param.Parameter(default=None)
+    tracking = param.Parameter(default=None)
     problems = param.Dict(default={})
     runs = param.Integer(default=0)
 
@@ -78,6 +85,34 @@ class ThrustersPage(pn.viewable.Viewer):
                                          css_classes=["rda-thr-ua"])
         self.t_final = pn.widgets.FloatInput(label="Duration [s]", value=0.5, step=0.1, width=110,
                                              css_classes=["rda-thr-tfinal"])
+        self.drive = pn.widgets.Select(label="Drive", options={v: k for k, v in tm.DRIVE_TITLES.items()},
+                                       value="open_loop", sizing_mode="stretch_width", css_classes=["rda-thr-drive"])
+        self.shape = pn.widgets.Select(label="Input shape", options={v: k for k, v in tm.SHAPES.items()},
+                                       value="step", width=130, css_classes=["rda-thr-shape"])
+        self.demand = pn.widgets.FloatInput(label="Thrust demand [N]", value=40.0, step=5.0, width=150,
+                                            css_classes=["rda-thr-demand"], visible=False)
+        self.rate = pn.widgets.FloatInput(label="Ramp rate [%/s]", value=400.0, step=50.0, width=150,
+                                          css_classes=["rda-thr-rate"], visible=False)
+        self.amplitude = pn.widgets.FloatInput(label="Sine amplitude [%]", value=20.0, step=5.0, width=150,
+                                               css_classes=["rda-thr-amp"], visible=False)
+        self.frequency = pn.widgets.FloatInput(label="Sine frequency [Hz]", value=4.0, step=0.5, width=130,
+                                               css_classes=["rda-thr-freq"], visible=False)
+        for w in (self.fraction, self.u_a, self.t_final, self.demand, self.rate, self.amplitude, self.frequency):
+            w.stylesheets = [INVALID_CSS]
+        self.drive_note = Message(kind="info", css_classes=["rda-thr-drive-note"])
+        # thrust tracking: each controller mode's thrust-demand step at a low and a high advance speed
+        self.track_model = pn.widgets.Select(label="Model", options=[], width=200, css_classes=["rda-thr-track-model"])
+        self.track_demand = pn.widgets.FloatInput(label="Thrust demand [N]", value=40.0, step=5.0, width=140,
+                                                  css_classes=["rda-thr-track-demand"], stylesheets=[INVALID_CSS])
+        self.track_low = pn.widgets.FloatInput(label="Low u_a [m/s]", value=0.0, step=0.1, width=120,
+                                               css_classes=["rda-thr-track-low"], stylesheets=[INVALID_CSS])
+        self.track_high = pn.widgets.FloatInput(label="High u_a [m/s]", value=1.0, step=0.1, width=120,
+                                                css_classes=["rda-thr-track-high"], stylesheets=[INVALID_CSS])
+        self.track_alert = Message(kind="danger", css_classes=["rda-thr-track-error"])
+        self.track_table = pn.pane.HTML('<p class="rda-thr-tracking" data-runs="0">Not run yet.</p>',
+                                        sizing_mode="stretch_width")
+        self.track_runs = 0
+        self._track_key = None
         self.reset = pn.widgets.Button(label="Reset parameters", color="light", css_classes=["rda-thr-reset"])
         self.param_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-thr-params"])
         self.sources = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
@@ -97,10 +132,20 @@ class ThrustersPage(pn.viewable.Viewer):
         self.model_choice.param.watch(lambda e: self._on_models(), "value")
         self.edit_model.param.watch(lambda e: self._build_editor(), "value")
         self.reset.on_click(lambda _: self.reset_parameters())
-        for w in (self.fraction, self.u_a, self.t_final):
+        for w in (self.fraction, self.u_a, self.t_final, self.demand, self.rate, self.amplitude, self.frequency,
+                  self.track_model, self.track_demand, self.track_low, self.track_high):
             w.param.watch(lambda e: self.request_update(), "value")
-        self.tabs = pn.Tabs(("Step response", self.plots.response_pane), ("Steady thrust", self.plots.steady_pane),
-                            dynamic=False, sizing_mode="stretch_width")
+        self.drive.param.watch(lambda e: self._on_drive(), "value")
+        self.shape.param.watch(lambda e: self._on_drive(), "value")
+        tracking = pn.Column(
+            pn.pane.HTML("<small>From rest, a thrust-demand step through each thruster controller "
+                         "(rda.thrusters.controller) at a low and a high advance speed, over the page's duration. "
+                         "Mean P_el is the mean of the returned electrical power; the thrust error is the RMS of "
+                         "the returned T - demand after the step (t &gt; 0).</small>", sizing_mode="stretch_width"),
+            pn.Row(self.track_model, self.track_demand, self.track_low, self.track_high),
+            self.track_alert, self.track_table, sizing_mode="stretch_width")
+        self.tabs = pn.Tabs(("Response", self.plots.response_pane), ("Steady thrust", self.plots.steady_pane),
+                            ("Thrust tracking", tracking), dynamic=False, sizing_mode="stretch_width")
         self.set_parameter_set("rrc_rov2", run=False)
         self._hold = False
         self.update()
@@ -125,6 +170,10 @@ class ThrustersPage(pn.viewable.Viewer):
                 [m for m in DEFAULT_MODELS if m in names]
             self.model_choice.param.update(options={tm.MODEL_TITLES[n]: n for n in names}, value=chosen)
             edit = self.edit_model.value if self.edit_model.value in names else chosen[0]
+            tracked = [n for n in names if n != "first_order"]
+            self.track_model.param.update(options={tm.MODEL_TITLES[n]: n for n in tracked},
+                                          value=self.track_model.value if self.track_model.value in tracked
+                                          else tracked[0])
             self.edit_model.param.update(options={tm.MODEL_TITLES[n]: n for n in names}, value=edit)
             if why:
                 self.note.show("Not with this parameter set: " + "; ".join(f"{k}: {v}" for k, v in why.items()))
@@ -135,6 +184,18 @@ class ThrustersPage(pn.viewable.Viewer):
             self._hold = hold
         if run:
             self.request_update()
+
+    def _on_drive(self):
+        """Show the fields of the chosen drive and input shape (the units follow the drive)."""
+        controlled = self.drive.value != "open_loop"
+        shape = self.shape.value
+        unit = "N" if controlled else "%"
+        self.fraction.visible = not controlled
+        self.demand.visible = controlled
+        self.rate.param.update(visible=shape == "ramp", label=f"Ramp rate [{unit}/s]")
+        self.amplitude.param.update(visible=shape == "sine", label=f"Sine amplitude [{unit}]")
+        self.frequency.visible = shape == "sine"
+        self.request_update()
 
     def _on_models(self):
         if "first_order" in (self.model_choice.value or []):
@@ -182,6 +243,19 @@ class ThrustersPage(pn.viewable.Viewer):
         self._build_editor()
         self.request_update()
 
+    @staticmethod
+    def _mark(box, bad):
+        classes = [c for c in box.css_classes if c != "rda-invalid"]
+        if bad:
+            classes.append("rda-invalid")
+        if classes != box.css_classes:
+            box.css_classes = classes
+
+    def _mark_fields(self, bad):
+        """Mark the input fields named in ``bad`` (widgets) invalid, clear the others."""
+        for w in (self.fraction, self.u_a, self.t_final, self.demand, self.rate, self.amplitude, self.frequency):
+            self._mark(w, w in bad)
+
     def _mark_invalid(self):
         bad = self.problems.get(self.edit_model.value, {}) if self.problems else {}
         for name, box in self.inputs.items():
@@ -192,16 +266,74 @@ class ThrustersPage(pn.viewable.Viewer):
                 box.css_classes = classes
 
     # ------------------------------------------------------------------ runs
-    def spec(self):
-        """The step settings (an ``InputError`` names a bad field)."""
-        f, ua, tf = self.fraction.value, self.u_a.value, self.t_final.value
-        if f is None or not math.isfinite(f) or not -100.0 <= f <= 100.0:
-            raise InputError(f"Step command: must be between -100 and 100 % of the range, got {f}")
-        if ua is None or not math.isfinite(ua) or not -5.0 <= ua <= 5.0:
-            raise InputError(f"Advance speed u_a: must be between -5 and 5 m/s, got {ua}")
-        if tf is None or not math.isfinite(tf) or not 0.01 <= tf <= 60.0:
-            raise InputError(f"Duration: must be between 0.01 and 60 s, got {tf}")
-        return tm.StepSpec(fraction=f / 100.0, u_a=float(ua), t_final=float(tf))
+    def _field(self, widget, title, lo, hi, unit, lo_open=False):
+        """The widget's value, or an ``InputError`` naming ``title`` and its limits (the widget is marked)."""
+        v = widget.value
+        ok = v is not None and math.isfinite(v) and (lo < v if lo_open else lo <= v) and v <= hi
+        if not ok:
+            self._bad_field = widget
+            low = f"above {lo:g}" if lo_open else f"between {lo:g}"
+            limit = f"{low} and at most {hi:g}" if lo_open else f"{low} and {hi:g}"
+            raise InputError(f"{title}: must be {limit} {unit}, got {v}")
+        return float(v)
+
+    def spec(self, thrust_range=None):
+        """The input settings (an ``InputError`` names a bad field and its limit).
+
+        ``thrust_range`` ``(lo, hi)`` [N]: the thrust demands every driven model's controller accepts
+        (the core's ``controller.thrust_range``).
+        """
+        self._bad_field = None
+        drive, shape = self.drive.value, self.shape.value
+        controlled = drive != "open_loop"
+        ua = self._field(self.u_a, "Advance speed u_a", -5.0, 5.0, "m/s")
+        tf = self._field(self.t_final, "Duration", 0.01, 60.0, "s")
+        kw = {}
+        if controlled:
+            lo, hi = thrust_range if thrust_range is not None else (-1e6, 1e6)
+            level = self._field(self.demand, "Thrust demand", lo, hi, "N (the controllers' thrust range)")
+            kw["demand"] = level
+            unit, scale, rate_max = "N", 1.0, 1e5
+        else:
+            level = self._field(self.fraction, "Step command", -100.0, 100.0, "% of the range")
+            kw["fraction"] = level / 100.0
+            lo, hi = -100.0, 100.0
+            unit, scale, rate_max = "%", 0.01, 1e5
+        if shape == "ramp":
+            kw["rate"] = scale * self._field(self.rate, "Ramp rate", 0.0, rate_max, f"{unit}/s", lo_open=True)
+        elif shape == "sine":
+            room = min(hi - level, level - lo)
+            amp = self._field(self.amplitude, "Sine amplitude", 0.0, max(room, 0.0),
+                              f"{unit} (the level +- the amplitude must stay within {lo:g} .. {hi:g} {unit})")
+            f_max = min(20.0, 20.0 / tf)
+            freq = self._field(self.frequency, "Sine frequency", 0.0, f_max,
+                               "Hz (at most 20 Hz and 20 cycles in the duration)", lo_open=True)
+            kw.update(amplitude=scale * amp, frequency=freq)
+        return tm.StepSpec(u_a=ua, t_final=tf, shape=shape, drive=drive, **kw)
+
+    def tracking_spec(self):
+        """The tracking settings (an ``InputError`` names a bad field)."""
+        self._bad_track = None
+        name = self.track_model.value
+        th, bad = tm.check(self.base(name), self.edits.get(name, {}))
+        if bad:
+            raise InputError(f"Thrust tracking: {name} has invalid parameters (see Parameters)")
+        lo, hi = th.thrust_range()
+        speeds = []
+        for w, title in ((self.track_low, "Tracking low u_a"), (self.track_high, "Tracking high u_a")):
+            try:
+                speeds.append(self._field(w, title, -5.0, 5.0, "m/s"))
+            except InputError:
+                self._bad_track = w
+                raise
+        try:
+            demand = self._field(self.track_demand, "Tracking thrust demand", float(lo), float(hi),
+                                 f"N (the thrust range of {name})")
+        except InputError:
+            self._bad_track = self.track_demand
+            raise
+        tf = self.t_final.value if self.t_final.value is not None and 0.01 <= self.t_final.value <= 60 else 0.5
+        return th, tm.TrackingSpec(model=name, demand=demand, speeds=tuple(speeds), t_final=float(tf))
 
     def thrusters(self):
         """``(models, problems)``: name -> model with the edits, or ``{model: {parameter: message}}``."""
@@ -219,33 +351,70 @@ class ThrustersPage(pn.viewable.Viewer):
                     problems[name] = bad
         return out, problems
 
+    def _controllers(self, ths, mode):
+        """``tm.controllers`` cached per model, parameter set, edits and mode (building one costs ~10 ms)."""
+        cache = self.__dict__.setdefault("_ctrl_cache", {})
+        ok, refused = {}, {}
+        for name, th in ths.items():
+            key = (name, self.parameter_set.value, mode, tuple(sorted(self.edits.get(name, {}).items())))
+            if key not in cache:
+                if len(cache) > 64:
+                    cache.clear()
+                cache[key] = tm.controllers({name: th}, mode)
+            got, why = cache[key]
+            ok.update(got)
+            refused.update(why)
+        return ok, refused
+
     def _args(self):
-        spec = self.spec()
+        """``(spec, thrusters, drives, problems)``; drives: name -> controller (None open loop)."""
         ths, problems = self.thrusters()
-        return spec, ths, problems
+        drives, thrust_range = None, None
+        if self.drive.value != "open_loop":
+            drives, refused = self._controllers(ths, self.drive.value)
+            self.refused = refused
+            if not drives:
+                reasons = "; ".join(f"{k}: {v}" for k, v in refused.items()) or "no model with a response chosen"
+                raise InputError(f"Drive: {tm.DRIVE_TITLES[self.drive.value]} is not available for the chosen "
+                                 f"models - {reasons}")
+            ranges = [c.thrust_range for c in drives.values()]
+            thrust_range = (max(float(r[0]) for r in ranges), min(float(r[1]) for r in ranges))
+        else:
+            self.refused = {}
+        spec = self.spec(thrust_range)
+        return spec, ths, drives, problems
 
     def update(self):
         """Recompute now (outside a server, or called by the update loop's stages)."""
         try:
-            spec, ths, problems = self._args()
+            spec, ths, drives, problems = self._args()
         except Exception as exc:  # noqa: BLE001
-            self._fail(str(exc) if isinstance(exc, USER_ERRORS) else describe("Settings", exc))
+            self._settings_failed(exc)
             return
         if problems:
             self._refuse(problems)
             return
         try:
-            data = tm.response_data(ths, spec)
+            data = tm.response_data(ths, spec, drives)
         except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Step response", exc))
+            self._fail(describe("Response", exc))
             return
-        self._show(data, list(ths))
+        self._show(data, list(ths), spec)
         try:
-            steady = tm.steady_curves(ths, spec.fraction, spec.u_a)
+            steady = tm.steady_curves(ths, self._steady_fraction(spec), spec.u_a)
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Steady thrust", exc))
             return
         self._show_steady(steady)
+        job = self._tracking_job()
+        if job is not None:
+            key, th, tspec = job
+            try:
+                rows = tm.tracking(th, tspec)
+            except Exception as exc:  # noqa: BLE001
+                self.track_alert.show(describe("Thrust tracking", exc))
+                return
+            self._show_tracking(key, tspec, rows)
 
     def request_update(self):
         """Recompute after a change: in a server in a thread, the latest settings win."""
@@ -264,34 +433,105 @@ class ThrustersPage(pn.viewable.Viewer):
             while self._pending:
                 self._pending = False
                 try:
-                    spec, ths, problems = self._args()
+                    spec, ths, drives, problems = self._args()
                 except Exception as exc:  # noqa: BLE001
-                    with_document_lock(self._fail, str(exc) if isinstance(exc, USER_ERRORS)
-                                       else describe("Settings", exc))
+                    with_document_lock(self._settings_failed, exc)
                     continue
                 if problems:
                     with_document_lock(self._refuse, problems)
                     continue
                 try:
-                    data = await asyncio.to_thread(tm.response_data, ths, spec)
+                    data = await asyncio.to_thread(tm.response_data, ths, spec, drives)
                 except Exception as exc:  # noqa: BLE001
-                    with_document_lock(self._fail, describe("Step response", exc))
+                    with_document_lock(self._fail, describe("Response", exc))
                     continue
-                with_document_lock(self._show, data, list(ths))
+                with_document_lock(self._show, data, list(ths), spec)
                 if self._pending:
                     continue
                 try:
-                    steady = await asyncio.to_thread(tm.steady_curves, ths, spec.fraction, spec.u_a)
+                    steady = await asyncio.to_thread(tm.steady_curves, ths, self._steady_fraction(spec), spec.u_a)
                 except Exception as exc:  # noqa: BLE001
                     with_document_lock(self._fail, describe("Steady thrust", exc))
                     continue
-                if not self._pending:
-                    with_document_lock(self._show_steady, steady)
+                if self._pending:
+                    continue
+                with_document_lock(self._show_steady, steady)
+                job = self._tracking_job()
+                if job is None:
+                    continue
+                key, th, tspec = job
+                try:
+                    rows = await asyncio.to_thread(tm.tracking, th, tspec)
+                except Exception as exc:  # noqa: BLE001
+                    with_document_lock(self.track_alert.show, describe("Thrust tracking", exc))
+                    continue
+                with_document_lock(self._show_tracking, key, tspec, rows)
         finally:
             self._loop_running = False
 
     def _fail(self, text):
         self.alert.show(text)
+
+    def _settings_failed(self, exc):
+        """A bad input field: named with its limit and marked; nothing runs, the plots keep the last run."""
+        self.alert.show(str(exc) if isinstance(exc, USER_ERRORS) else describe("Settings", exc))
+        self._mark_fields({getattr(self, "_bad_field", None)} - {None})
+        self.status.object = (f'<span class="rda-status rda-thr-status" data-runs="{self.runs}" '
+                              f'data-refused="1">Refused: fix the input settings; the plots show the last valid '
+                              f'run.</span>')
+
+    @staticmethod
+    def _steady_fraction(spec):
+        """The command fraction of the steady curves (open loop: the level; with a controller: 80 %)."""
+        return spec.fraction
+
+    # ------------------------------------------------------------------ thrust tracking
+    def _tracking_job(self):
+        """``(key, th, spec)`` when the tracking settings or model changed since the last table, else None."""
+        try:
+            th, tspec = self.tracking_spec()
+        except Exception as exc:  # noqa: BLE001
+            with_document_lock(self._tracking_refused, exc)
+            return None
+        key = (self.parameter_set.value, tspec, tuple(sorted(self.edits.get(tspec.model, {}).items())))
+        if key == self._track_key:
+            return None
+        return key, th, tspec
+
+    def _tracking_refused(self, exc):
+        self.track_alert.show(str(exc) if isinstance(exc, USER_ERRORS) else describe("Thrust tracking", exc))
+        for w in (self.track_demand, self.track_low, self.track_high):
+            self._mark(w, w is self._bad_track)
+        self._track_key = None
+
+    def _show_tracking(self, key, tspec, rows):
+        """The tracking table (numbers from ``tm.tracking``: the core's arrays, means only)."""
+        self._track_key = key
+        self.tracking = {"spec": tspec, "rows": rows}
+        self.track_runs += 1
+        self.track_alert.clear()
+        for w in (self.track_demand, self.track_low, self.track_high):
+            self._mark(w, False)
+
+        def num(v, fmt):
+            return "" if v is None else esc(format(v, fmt))
+        body = []
+        for r in rows:
+            if r["note"]:
+                body.append(f'<tr data-mode="{esc(r["mode"])}"><td>{esc(r["mode"])}</td>'
+                            f'<td colspan="4" class="rda-thr-track-note">{esc(r["note"])}</td></tr>')
+                continue
+            body.append(f'<tr data-mode="{esc(r["mode"])}" data-ua="{esc(r["u_a"])}"><td>{esc(r["mode"])}</td>'
+                        f'<td>{num(r["u_a"], "g")}</td><td data-col="P_el_mean">{num(r["P_el_mean"], ".2f")}</td>'
+                        f'<td data-col="T_rms_error">{num(r["T_rms_error"], ".3f")}</td>'
+                        f'<td data-col="T_final">{num(r["T_final"], ".3f")}</td></tr>')
+        self.track_table.object = (
+            f'<p class="rda-thr-note">{esc(tm.MODEL_TITLES.get(tspec.model, tspec.model))}: demand '
+            f'{esc(format(tspec.demand, "g"))} N from rest, {esc(format(tspec.t_final, "g"))} s.</p>'
+            f'<table class="rda-table rda-thr-tracking" data-runs="{self.track_runs}">'
+            '<thead><tr><th>controller</th><th>u_a [m/s]</th><th>mean P_el [W]</th>'
+            '<th>RMS thrust error [N]</th><th>T at the end [N]</th></tr></thead>'
+            f'<tbody>{"".join(body)}</tbody></table>')
 
     def _refuse(self, problems):
         """A rejected constant: named with the core's reason; nothing runs, the plots keep the last good run."""
@@ -306,8 +546,10 @@ class ThrustersPage(pn.viewable.Viewer):
                               f'data-refused="1">Refused: {esc(len(lines))} invalid value(s); the plots show the '
                               f'last valid parameters.</span>')
 
-    def _show(self, data, names):
+    def _show(self, data, names, spec=None):
+        spec = spec or self.spec()
         self.data = data
+        self.shown_spec = spec
         self.shown_models = names
         self.runs += 1
         if self.problems:
@@ -315,12 +557,22 @@ class ThrustersPage(pn.viewable.Viewer):
             self._mark_invalid()
         if self.alert.visible:
             self.alert.clear()
+        self._mark_fields(set())
         response_models = [n for n in names if f"{n}__T" in data]
-        self.plots.show_response(data, names, response_models)
-        spec = self.spec()
-        self.status.object = (f'<span class="rda-status rda-thr-status" data-runs="{self.runs}">Step to '
-                              f'{esc(f"{100 * spec.fraction:g}")} % of each model\'s command range at u_a = '
-                              f'{esc(f"{spec.u_a:g}")} m/s; {esc(len(response_models))} model(s).</span>')
+        self.plots.show_response(data, names, response_models, spec.controlled)
+        shape = tm.SHAPES[spec.shape].lower()
+        if spec.controlled:
+            what = (f"{tm.DRIVE_TITLES[spec.drive]}: a {shape} thrust demand of {spec.demand:g} N")
+        else:
+            what = f"Open loop: a {shape} to {100 * spec.fraction:g} % of each model's command range"
+        self.status.object = (f'<span class="rda-status rda-thr-status" data-runs="{self.runs}">{esc(what)} at '
+                              f'u_a = {esc(f"{spec.u_a:g}")} m/s; {esc(len(response_models))} model(s).</span>')
+        refused = getattr(self, "refused", {})
+        if refused:
+            self.drive_note.show(f"Not run with {tm.DRIVE_TITLES[spec.drive].lower()}: "
+                                 + "; ".join(f"{k}: {v}" for k, v in refused.items()))
+        else:
+            self.drive_note.clear()
 
     def _show_steady(self, steady):
         self.steady = steady
@@ -330,7 +582,9 @@ class ThrustersPage(pn.viewable.Viewer):
     def csv_text(self):
         if self.data is None:
             return ""
-        return tm.csv_text(self.data, self.shown_models)
+        unit = "N" if getattr(self, "shown_spec", None) is not None and self.shown_spec.controlled \
+            else "model's unit"
+        return tm.csv_text(self.data, self.shown_models, unit)
 
     def _csv(self):
         return io.BytesIO(self.csv_text().encode("utf-8"))
@@ -351,9 +605,14 @@ class ThrustersPage(pn.viewable.Viewer):
         controls = pn.Column(
             title("Thrusters"), self.parameter_set,
             pn.pane.HTML("<small>Models (overlaid)</small>", margin=(0, 5)), self.model_choice, self.note,
-            title("Step"), pn.Row(self.fraction, self.u_a, self.t_final),
-            pn.pane.HTML("<small>From rest, a constant command (a fraction of each model's range: volts, N m "
-                         "or rev/s) at a fixed advance speed u_a.</small>", margin=(0, 5)),
+            title("Input"), self.drive, self.drive_note,
+            pn.Row(self.shape, self.fraction, self.demand),
+            pn.Row(self.rate, self.amplitude, self.frequency),
+            pn.Row(self.u_a, self.t_final),
+            pn.pane.HTML("<small>From rest at a fixed advance speed u_a. Open loop: the command is a fraction of "
+                         "each model's range (volts, N m or rev/s); with a thruster controller it is the thrust "
+                         "demand [N]. The ramp rises at its rate and holds the level; the sine is level + "
+                         "amplitude sin(2 pi f t).</small>", margin=(0, 5)),
             title("Parameters"), self.edit_model, self.sources, self.param_box, self.reset,
             title("Export"), pn.Row(self.dl_csv, self.dl_toml), width=440)
         main = pn.Column(self.alert, self.status, self.tabs, sizing_mode="stretch_width")

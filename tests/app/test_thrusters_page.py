@@ -104,3 +104,92 @@ def test_exports():
     # the exported set rebuilds the same model
     th = rda.thrusters.model("ambient_flow", **doc["parameters"])
     assert th.params == core("ambient_flow", D=0.11).params
+
+
+# ---------------------------------------------------------------------- controllers, input shapes, tracking
+def test_controller_run_is_the_cores_with_axial_flow_and_demand():
+    page = ThrustersPage()
+    page.drive.value = "shaft_speed"
+    assert not page.alert.visible and page.demand.visible and not page.fraction.visible
+    data = page.plots.source.data
+    for name in ("axial_flow", "ambient_flow", "shaft", "advance_ratio", "motor_lag"):
+        th = core(name)
+        ctrl = rda.thrusters.controller("shaft_speed", thrusters=th)
+        r = th.response(40.0, t_final=0.5, u_a=0.0, n_points=201, controller=ctrl)
+        for key in ("T", "n", "Q", "i", "P_el", "command"):
+            np.testing.assert_array_equal(data[f"{name}__{key}"], r[key], err_msg=f"{name} {key}")
+    th = core("axial_flow")
+    r = th.response(40.0, t_final=0.5, u_a=0.0, n_points=201,
+                    controller=rda.thrusters.controller("shaft_speed", thrusters=th))
+    np.testing.assert_array_equal(data["axial_flow__u_p"], r["u_p"])
+    assert "ambient_flow__u_p" not in data
+    # the thrust figure draws the demand (dashed) and an axial-flow figure is added
+    names = {r.name for pane in page.plots.response_pane.objects for r in pane.object.renderers}
+    assert {"axial_flow__command", "axial_flow__u_p"} <= names
+    # torque control: motor_lag has no motor torque - the core's message, the others run
+    page.drive.value = "torque"
+    assert "motor_lag" in page.drive_note.text and "needs a motor torque" in page.drive_note.text
+    assert "motor_lag__T" not in page.plots.source.data and "shaft__T" in page.plots.source.data
+    # a thrust demand beyond the controllers' thrust range: refused with the limit
+    runs = page.runs
+    page.demand.value = 500.0
+    assert page.runs == runs and "Thrust demand" in page.alert.text and "77.6" in page.alert.text
+    assert "rda-invalid" in page.demand.css_classes
+
+
+def test_ramp_and_sine_are_the_cores_and_bad_values_are_refused_by_name():
+    page = ThrustersPage()
+    page.shape.value = "ramp"
+    page.rate.value = 200.0          # %/s: 80 % reached at 0.4 s
+    th = core("ambient_flow")
+    hi = float(th.input_limits[0, 1])
+    r = th.response(lambda t: hi * min(2.0 * t, 0.8), t_final=0.5, u_a=0.0, n_points=201)
+    np.testing.assert_allclose(page.plots.source.data["ambient_flow__T"], r["T"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(page.plots.source.data["ambient_flow__command"], r["command"], rtol=1e-12)
+    # a bad ramp rate: named with its limit, marked, nothing run, the plot kept
+    runs, shown = page.runs, page.plots.source.data["ambient_flow__T"].copy()
+    page.rate.value = -10.0
+    assert page.runs == runs and "Ramp rate" in page.alert.text and "above 0" in page.alert.text
+    assert "rda-invalid" in page.rate.css_classes and 'data-refused="1"' in page.status.object
+    np.testing.assert_array_equal(page.plots.source.data["ambient_flow__T"], shown)
+    page.rate.value = 100.0
+    assert page.runs == runs + 1 and not page.alert.visible and "rda-invalid" not in page.rate.css_classes
+    # a sine thrust demand through the power controller
+    page.drive.value = "power"
+    page.shape.value = "sine"
+    page.amplitude.value = 10.0
+    page.frequency.value = 2.0
+    ctrl = rda.thrusters.controller("power", thrusters=th)
+    r = th.response(lambda t: 40.0 + 10.0 * np.sin(2 * np.pi * 2.0 * t), t_final=0.5, u_a=0.0, n_points=201,
+                    controller=ctrl)
+    np.testing.assert_allclose(page.plots.source.data["ambient_flow__T"], r["T"], rtol=1e-8, atol=1e-8)
+    page.amplitude.value = 50.0      # 40 + 50 N is beyond the thrust range
+    assert "Sine amplitude" in page.alert.text and "rda-invalid" in page.amplitude.css_classes
+    page.amplitude.value = 10.0
+    page.frequency.value = 100.0
+    assert "Sine frequency" in page.alert.text and "20 Hz" in page.alert.text
+
+
+def test_thrust_tracking_table_is_the_cores():
+    page = ThrustersPage()
+    rows = page.tracking["rows"]
+    th = core("axial_flow")
+    got = {(r["mode"], r["u_a"]): r for r in rows}
+    assert set(got) == {(m, u) for m in rda.thrusters.CONTROLLERS for u in (0.0, 1.0)}
+    for mode in rda.thrusters.CONTROLLERS:
+        ctrl = rda.thrusters.controller(mode, thrusters=th)
+        for u_a in (0.0, 1.0):
+            r = th.response(40.0, t_final=0.5, u_a=u_a, n_points=201, controller=ctrl)
+            after = r["t"] > 0
+            assert got[mode, u_a]["P_el_mean"] == np.mean(r["P_el"])
+            assert got[mode, u_a]["T_rms_error"] == np.sqrt(np.mean((r["T"][after] - r["command"][after]) ** 2))
+    assert 'class="rda-table rda-thr-tracking"' in page.track_table.object
+    # motor_lag: the modes it has no controller for carry the core's reason
+    page.track_model.value = "motor_lag"
+    notes = {r["mode"]: r["note"] for r in page.tracking["rows"]}
+    assert notes["shaft_speed"] == "" and "needs a motor torque" in notes["torque"]
+    # a bad demand: named with the model's thrust range, the table kept
+    kept = page.tracking
+    page.track_demand.value = 1000.0
+    assert "Tracking thrust demand" in page.track_alert.text and page.tracking is kept
+    assert "rda-invalid" in page.track_demand.css_classes

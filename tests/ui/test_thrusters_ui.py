@@ -19,7 +19,7 @@ def column(page, col, name="rda-thrusters-response"):
                          " return s && s.data[col] ? Array.from(s.data[col]) : null }", [name, col])
 
 
-def wait_runs(page, n, timeout=60_000):
+def wait_runs(page, n, timeout=90_000):
     page.locator(f".rda-thr-status[data-runs='{n}']").wait_for(timeout=timeout)
 
 
@@ -76,6 +76,45 @@ def test_step_response_follows_the_command_and_a_bad_value_is_refused(thrusters)
     page.locator(".rda-thr-param-R.rda-invalid").wait_for(state="detached", timeout=10_000)
 
 
+def runs_now(page):
+    return int(page.locator(".rda-thr-status").first.get_attribute("data-runs"))
+
+
+def test_controller_run_is_the_cores_and_a_bad_ramp_rate_is_refused(thrusters):
+    page = thrusters
+    n = runs_now(page)
+    before = column(page, "axial_flow__T")
+    page.locator(".rda-thr-drive select").select_option(label="Shaft-speed control")
+    wait_runs(page, n + 1)
+    wait_changed(page, "axial_flow__T", before)
+    th = rda.thrusters.model("axial_flow").default_for("rrc_rov2", command="physical")
+    ctrl = rda.thrusters.controller("shaft_speed", thrusters=th)
+    r = th.response(40.0, t_final=0.5, u_a=0.0, n_points=201, controller=ctrl)
+    for key in ("T", "n", "P_el", "u_p", "command"):
+        np.testing.assert_allclose(column(page, f"axial_flow__{key}"), r[key], rtol=1e-12, atol=1e-12,
+                                   err_msg=key)
+    # the axial-flow figure and the demand line are drawn (renderers by name in the document)
+    assert page.evaluate("() => ['axial_flow__u_p', 'axial_flow__command'].every("
+                         "n => Bokeh.documents[0].get_model_by_name(n) !== null)")
+    # a ramp with a bad rate: refused by name, marked, the plot kept
+    page.locator(".rda-thr-shape select").select_option(label="Ramp")
+    wait_runs(page, n + 2)
+    shown = column(page, "axial_flow__T")
+    enter(page, ".rda-thr-rate", -5)
+    alert = page.locator(".rda-thr-error .rda-message")
+    alert.get_by_text("Ramp rate", exact=False).wait_for(timeout=30_000)
+    assert "above 0" in alert.inner_text()
+    page.locator(".rda-thr-rate.rda-invalid").wait_for(timeout=10_000)
+    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=10_000)
+    assert column(page, "axial_flow__T") == shown
+    enter(page, ".rda-thr-rate", 100)
+    wait_runs(page, n + 3)
+    page.locator(".rda-thr-rate.rda-invalid").wait_for(state="detached", timeout=10_000)
+    # the tracking table is on its tab
+    page.locator(".bk-tab", has_text="Thrust tracking").first.click()
+    page.locator("table.rda-thr-tracking tr[data-mode='power']").first.wait_for(timeout=60_000)
+
+
 @pytest.mark.parametrize("width", [1280, 1440, 1920])
 def test_screenshots(thrusters, width):
     page = thrusters
@@ -85,3 +124,13 @@ def test_screenshots(thrusters, width):
     page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
                            " return s && s.data.u_a && s.data.u_a.length > 0 }", timeout=60_000)
     shot(page, f"thrusters-steady-{width}")
+    page.locator(".bk-tab", has_text="Thrust tracking").first.click()
+    page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for(timeout=60_000)
+    shot(page, f"thrusters-tracking-{width}")
+    page.locator(".bk-tab", has_text="Response").first.click()
+    n = runs_now(page)
+    page.locator(".rda-thr-drive select").select_option(label="Combined torque/power control")
+    wait_runs(page, n + 1)
+    page.locator(".rda-thr-shape select").select_option(label="Sine")
+    wait_runs(page, n + 2)
+    shot(page, f"thrusters-controller-{width}")

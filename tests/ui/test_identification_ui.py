@@ -1,0 +1,75 @@
+"""Identification page in a real browser: a short sweep, the Bode plot updated, its points the core's.
+
+Uses the shared ``open_app`` fixture (tests/ui/conftest.py: the README's ``panel serve``, Debian's
+chromium, fails on console errors).  Waits for events (the summary's ``data-runs``, data in the
+browser's Bokeh source ``rda-ident-bode``), never fixed sleeps.
+"""
+
+import numpy as np
+import pytest
+from test_browser import shot
+
+import rda_core as rda
+
+pytestmark = pytest.mark.browser
+
+SHORT = {".rda-ident-wmin": 0.1, ".rda-ident-wmax": 1.0, ".rda-ident-nw": 3, ".rda-ident-settle": 1,
+         ".rda-ident-cycles": 2}
+
+
+def column(page, col):
+    return page.evaluate("(col) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-bode');"
+                         " return s && s.data[col] ? Array.from(s.data[col]) : null }", col)
+
+
+def enter(page, css, value):
+    box = page.locator(f"{css} input").first
+    box.fill(str(value))
+    box.press("Enter")
+
+
+def short_sweep(page, runs):
+    for css, value in SHORT.items():
+        enter(page, css, value)
+    page.locator(".rda-ident-run button").first.click()
+    page.locator(f".rda-ident-summary[data-runs='{runs}']").wait_for(timeout=180_000)
+    page.wait_for_function("(n) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-bode');"
+                           " return s && s.data.w && s.data.w.length === n }", arg=SHORT[".rda-ident-nw"],
+                           timeout=60_000)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+
+@pytest.fixture
+def ident(open_app):
+    page = open_app("?page=identification")
+    page.set_viewport_size({"width": 1440, "height": 1200})
+    page.locator(".rda-ident-run button").first.wait_for(timeout=90_000)
+    return page
+
+
+def test_short_sweep_plots_the_cores_points(ident):
+    page = ident
+    short_sweep(page, 1)
+    fra = rda.identification.frequency_response(
+        rda.vehicles.load("rrc_rov2"), input="c_T1", output="u", omega=np.logspace(-1, 0, 3), amplitude=5.0,
+        settle_cycles=1, cycles=2, noise=0.0, seed=0)
+    np.testing.assert_allclose(column(page, "w"), fra.omega, rtol=1e-12)
+    measured = np.array(column(page, "re_m")) + 1j * np.array(column(page, "im_m"))
+    np.testing.assert_allclose(measured, fra.response, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(column(page, "gm"), 20 * np.log10(np.abs(fra.response)), rtol=1e-9)
+    assert page.locator(".bk-Canvas, canvas").count() > 0
+    assert page.locator(".rda-ident-table").count() > 0
+    # a bad setting is named on the page and nothing runs
+    enter(page, ".rda-ident-amplitude", 0)
+    page.locator(".rda-ident-run button").first.click()
+    page.locator(".rda-ident-error").get_by_text("Amplitude (input unit): must be > 0", exact=False).wait_for(
+        timeout=30_000)
+    assert page.locator(".rda-ident-summary[data-runs='1']").count() == 1
+
+
+@pytest.mark.parametrize("width", [1280, 1440, 1920])
+def test_screenshots(ident, width):
+    page = ident
+    page.set_viewport_size({"width": width, "height": 1200})
+    short_sweep(page, 1)
+    shot(page, f"identification-{width}")
