@@ -14,6 +14,7 @@ from bokeh.plotting import figure
 
 from rda_app import jobs
 from rda_app.components.errors import InputError, describe
+from rda_app.components.plots import anchor_ranges
 from rda_app.components.text import Message, esc
 from rda_app.document import locked, run_locked, with_document_lock
 from rda_core.design import Tether, fit_polynomial, tether_sweep
@@ -32,7 +33,7 @@ def sweep_job(tether, offsets, depth, current, degree, report, cancel):
 
 
 def _number(label, value, step, start=None, css=None):
-    return pn.widgets.FloatInput(name=label, value=value, step=step, start=start, width=130,
+    return pn.widgets.FloatInput(label=label, value=value, step=step, start=start, width=130,
                                  css_classes=[css] if css else [])
 
 
@@ -60,10 +61,10 @@ class TetherSection(pn.viewable.Viewer):
         self.depth = _number("vehicle depth [m]", 299.0, 1.0, 0.0)
         self.offset_min = _number("offset from [m]", 2.0, 1.0, 0.0)
         self.offset_max = _number("offset to [m]", 22.0, 1.0, 0.0)
-        self.count = pn.widgets.IntInput(name="offsets", value=21, start=2, end=200, width=130)
+        self.count = pn.widgets.IntInput(label="offsets", value=21, start=2, end=200, width=130)
         self.current_speed = _number("current [m/s]", 0.0, 0.1, 0.0)
         self.current_dir = _number("current direction [deg]", 90.0, 15.0)
-        self.degree = pn.widgets.IntInput(name="fit degree", value=3, start=0, end=9, width=130,
+        self.degree = pn.widgets.IntInput(label="fit degree", value=3, start=0, end=9, width=130,
                                           css_classes=["rda-tether-degree"])
         self.run_button = pn.widgets.Button(label="Run tether sweep", color="primary", css_classes=["rda-tether-run"])
         self.alert = Message(kind="danger", css_classes=["rda-tether-error"])
@@ -85,10 +86,12 @@ class TetherSection(pn.viewable.Viewer):
         f.line("x", "h", source=self.curve, color="#1b7fa6", legend_label="horizontal fit")
         f.line("x", "v", source=self.curve, color="#c0392b", line_dash="dashed", legend_label="vertical fit")
         f.legend.location = "bottom_left"
+        anchor_ranges(f)
         r = figure(title="Fit residuals", height=200, sizing_mode="stretch_width", x_axis_label="offset [m]",
                    y_axis_label="residual [N]", tools="pan,wheel_zoom,reset,save")
         r.scatter("x", "h", source=self.resid, size=6, color="#1b7fa6", legend_label="horizontal")
         r.scatter("x", "v", source=self.resid, size=6, color="#c0392b", marker="triangle", legend_label="vertical")
+        anchor_ranges(r)
         return f, r
 
     # ------------------------------------------------------------------ inputs

@@ -34,9 +34,20 @@ def min_span(units):
     return max(MIN_SPAN.get(u, DEFAULT_MIN_SPAN) for u in units) if units else DEFAULT_MIN_SPAN
 
 
+def anchor_ranges(fig, x=0.0, y=0.0):
+    """Give ``fig``'s data ranges a point to start from while its sources are still empty.
+
+    A hidden renderer at ``(x, y)`` (hidden renderers count for a DataRange1d,
+    ``only_visible`` is False): BokehJS then never meets an empty range ("could not
+    set initial ranges") before the first results arrive; nothing is drawn.
+    """
+    fig.scatter([x], [y], size=0, alpha=0.0, visible=False, name="rda-range-anchor")
+    return fig
+
+
 def _time_figure(group, source, x_range):
     kwargs = {"x_range": x_range} if x_range is not None else {}
-    fig = figure(title=group.title, height=240, sizing_mode="stretch_width", x_axis_label="t [s]",
+    fig = figure(title=group.title, height=220, sizing_mode="stretch_width", x_axis_label="t [s]",
                  y_axis_label=", ".join(sorted({f"[{s.unit}]" for s in group.signals})),
                  tools="pan,wheel_zoom,box_zoom,reset,save", **kwargs)
     fig.y_range.min_interval = min_span({s.unit for s in group.signals})
@@ -91,7 +102,9 @@ class ResultPlots(pn.viewable.Viewer):
         self.figures = []
         self.groups = ()
         self.units = {}
-        self.layout = pn.GridBox(ncols=2, sizing_mode="stretch_width")
+        # one plot per row: beside the controls two columns would leave each plot ~240 px at
+        # 1280 px, too narrow for readable time ticks and legends
+        self.layout = pn.Column(sizing_mode="stretch_width", css_classes=["rda-result-grid"])
         self.placeholder = pn.pane.Markdown("*Run a simulation to see the results here.*")
         self._wanted = None      # (data, groups, placeholder text or None) still to draw
         self._drawn_groups = ()  # groups of the figures on the page

@@ -14,6 +14,20 @@ import param
 
 from rda_app.components.controllers import build, field_label, gain_dofs, gains_of, shown_gains
 from rda_app.components.errors import InputError
+from rda_app.components.text import esc
+
+
+#: the slider's number box with a visible border (Panel draws it borderless, as plain text)
+ENTRY_CSS = (":host(.slider-edit) .bk-input-group .bk-input { border: 1px solid #8c99a3; border-radius: 4px; "
+             "padding: 1px 24px 1px 6px; min-height: 26px; font-weight: 600; background: #fff; }")
+
+
+def _bordered(slider):
+    """Give an EditableFloatSlider's number box a border (its input widget is Panel's ``_value_edit``)."""
+    entry = getattr(slider, "_value_edit", None)
+    if entry is not None:
+        entry.stylesheets = [*entry.stylesheets, ENTRY_CSS]
+    return slider
 
 
 def _range(value, gain=None):
@@ -60,14 +74,14 @@ class GainEditor(pn.viewable.Viewer):
             row = []
             for dof, v in zip(gain_dofs(controller, attr), values[attr]):
                 start, end, step = _range(v, gain)
-                w = pn.widgets.EditableFloatSlider(label=field_label(gain, dof), value=v, start=min(start, v),
-                                                   end=max(end, v), step=step, format="0[.]000", width=370,
-                                                   css_classes=["rda-gain", f"rda-gain-{attr}-{dof}"])
+                w = _bordered(pn.widgets.EditableFloatSlider(
+                    label=field_label(gain, dof), value=v, start=min(start, v), end=max(end, v), step=step,
+                    format="0[.]000", width=350, css_classes=["rda-gain", f"rda-gain-{attr}-{dof}"]))
                 w.param.watch(self._on_value, "value")
                 row.append(w)
             self.sliders[attr] = row
             note = "" if gain.tunable else " (a design limit, not auto-tuned)"
-            items.append(pn.pane.HTML(f"<b>{attr}</b> <small>{gain.description}{note}</small>",
+            items.append(pn.pane.HTML(f"<b>{esc(attr)}</b> <small>{esc(gain.description + note)}</small>",
                                       margin=(6, 5, 0, 5)))
             items.extend(row)
         if not items:

@@ -32,6 +32,9 @@ PAPER_T_FINAL = 100.0
 #: metrics columns of the table: (key in response_metrics, label)
 METRIC_COLUMNS = (("rise_time", "rise [s]"), ("settling_time", "2 % settling [s]"), ("overshoot", "overshoot [%]"),
                   ("steady_state_error", "sse [m, rad]"), ("IAE", "IAE"), ("ISE", "ISE"), ("ITAE", "ITAE"))
+#: the table's header cells (the labels above, broken over lines to fit beside the controls)
+METRIC_HEADERS = {"rise [s]": "rise<br>[s]", "2 % settling [s]": "2 % settling<br>[s]",
+                  "overshoot [%]": "over&shy;shoot<br>[%]", "sse [m, rad]": "sse<br>[m, rad]"}
 ACTUATOR_COLUMNS = (("effort", "effort [cmd s]"), ("saturation_time", "time in saturation [s]"))
 
 gain_dofs = controllers.gain_dofs

@@ -12,6 +12,7 @@ import panel as pn
 from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.plotting import figure
 
+from rda_app.components.plots import anchor_ranges
 from rda_app.components.tuner_model import DOFS
 
 RESPONSE, PINNED, ENVELOPE, WORST = "rda-tuner-response", "rda-tuner-pinned", "rda-tuner-envelope", "rda-tuner-worst"
@@ -27,8 +28,9 @@ def _empty(keys):
 def _fig(dof, x_range=None):
     kw = {"x_range": x_range} if x_range is not None else {}
     fig = figure(title=LABELS[dof], height=230, sizing_mode="stretch_width", x_axis_label="t [s]",
-                 y_axis_label=LABELS[dof], tools="pan,wheel_zoom,box_zoom,reset,save", min_width=260, **kw)
+                 y_axis_label=LABELS[dof], tools="pan,wheel_zoom,box_zoom,reset,save", **kw)
     fig.y_range.min_interval = MIN_SPAN[dof]
+    anchor_ranges(fig)
     for axis in fig.axis:
         axis.major_label_text_font_size = "9pt"
         axis.axis_label_text_font_size = "9pt"
@@ -121,10 +123,10 @@ class EnvelopePlots(pn.viewable.Viewer):
             fig = _fig(d, x_range)
             x_range = fig.x_range
             fig.varea("t", f"{d}_min", f"{d}_max", source=self.source, fill_color="#1f77b4", fill_alpha=0.25,
-                      legend_label="min-max of samples")
+                      legend_label="min-max")
             fig.line("t", f"{d}_nom", source=self.source, color="#1f77b4", line_width=2, legend_label="nominal")
             fig.line("t", f"{d}_worst", source=self.worst, color="#d62728", line_dash="dashed", line_width=1.5,
-                     legend_label="worst case")
+                     legend_label="worst")
             _legend(fig)
             self.figures.append(fig)
         self.layout, self.panes = _grid(self.figures)

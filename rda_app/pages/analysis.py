@@ -166,10 +166,10 @@ class AnalysisPage(pn.viewable.Viewer):
         modes = pn.Column(
             pn.pane.HTML(notes, css_classes=["rda-analysis-notes"], sizing_mode="stretch_width"),
             explained(ap.pole_zero_figure(dash), "pzmap"),
-            pn.Row(self._table(ap.modes_table(dash), "Modes"),
-                   pn.Column(self._table(ap.ranks_table(dash), "Ranks and bandwidth"),
-                             self._table(ap.zeros_table(dash), "Zeros")),
-                   sizing_mode="stretch_width"),
+            pn.FlexBox(self._table(ap.modes_table(dash), "Modes"),
+                       pn.Column(self._table(ap.ranks_table(dash), "Ranks and bandwidth"),
+                                 self._table(ap.zeros_table(dash), "Zeros")),
+                       sizing_mode="stretch_width"),
             sizing_mode="stretch_width")
         frequency = pn.Column(
             explained(ap.singular_value_figure(dash), "sv"),
@@ -182,7 +182,7 @@ class AnalysisPage(pn.viewable.Viewer):
         g = ap.gershgorin_figures(dash)
         if g is not None:
             coupling.append(self._table(ap.gershgorin_table(dash), "Diagonal dominance"))
-            coupling.append(pn.Column(pn.GridBox(*[pn.pane.Bokeh(f) for f in g], ncols=3),
+            coupling.append(pn.Column(pn.FlexBox(*[pn.pane.Bokeh(f) for f in g], sizing_mode="stretch_width"),
                                       pn.pane.HTML(f'<p class="rda-explain">{ap.EXPLAIN["gershgorin"]}</p>'),
                                       sizing_mode="stretch_width"))
         for fig, key in ((ap.rga_figure(dash), "rga"), (ap.coupling_figure(dash), "coupling")):

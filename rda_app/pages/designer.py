@@ -90,11 +90,11 @@ class DesignerPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.example = rd.rrc_rov2_design()
-        self.name_input = pn.widgets.TextInput(name="Vehicle name", value=self.example.name, sizing_mode="stretch_width")
-        self.water = pn.widgets.Select(name="Water", options=WATER, value=1024.0, width=220)
-        self.rule = pn.widgets.Select(name="Added mass", options=RULES, value="strip", width=260)
-        self.full = pn.widgets.Checkbox(name="full 6x6 (couplings)", value=True)
-        self.damping = pn.widgets.Select(name="Quadratic damping", options=DAMPING, value="scaled", width=280)
+        self.name_input = pn.widgets.TextInput(label="Vehicle name", value=self.example.name, width=260, css_classes=["rda-vehicle-name"])
+        self.water = pn.widgets.Select(label="Water", options=WATER, value=1024.0, width=220)
+        self.rule = pn.widgets.Select(label="Added mass", options=RULES, value="strip", width=260)
+        self.full = pn.widgets.Checkbox(label="full 6x6 (couplings)", value=True)
+        self.damping = pn.widgets.Select(label="Quadratic damping", options=DAMPING, value="scaled", width=280)
         self.reset = pn.widgets.Button(label="RRC ROV II example", color="success", css_classes=["rda-designer-example"])
         self.table = ComponentTable(self.example.components)
         self.trim_bg = pn.widgets.FloatInput(label="target BG [m]", value=0.048, step=0.005, width=120)
@@ -213,13 +213,15 @@ class DesignerPage(pn.viewable.Viewer):
                          "whole-vehicle or sub-assembly values: mass, CG (x, y, z), inertia about its CG and "
                          "displaced volume (CB at its CG).</small>"),
             self.table,
-            pn.Row(self.name_input, self.water, self.rule, self.full, self.damping, sizing_mode="stretch_width"),
-            pn.Row(self.reset, self.download, self.open_button),
-            pn.Row(self.trim_bg, self.trim_float_z, self.trim_ballast_z, self.trim_button, self.trim_info),
+            pn.FlexBox(self.name_input, self.water, self.rule, self.damping, self.full, sizing_mode="stretch_width"),
+            pn.FlexBox(self.reset, self.download, self.open_button, sizing_mode="stretch_width"),
+            pn.FlexBox(self.trim_bg, self.trim_float_z, self.trim_ballast_z, self.trim_button, self.trim_info,
+                       sizing_mode="stretch_width"),
             self.alert,
-            pn.Row(pn.Column(title("Results"), self.results, width=520),
-                   pn.Column(title("Sketch (CG red, CB blue)"), self.sketch, sizing_mode="stretch_width"),
-                   sizing_mode="stretch_width"),
+            pn.FlexBox(pn.Column(title("Results"), self.results, width=520),
+                       pn.Column(title("Sketch (CG red, CB blue)"), self.sketch, min_width=320,
+                                 sizing_mode="stretch_width"),
+                       sizing_mode="stretch_width"),
             title("Derivation with this design's numbers"), self.formulas,
             title("Tether"), self.tether,
             sizing_mode="stretch_width")

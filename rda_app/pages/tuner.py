@@ -32,8 +32,11 @@ from rda_app.document import with_document_lock
 
 SETPOINT_FIELDS = (("x_d", "m"), ("y_d", "m"), ("z_d", "m"), ("phi_d", "deg"), ("theta_d", "deg"), ("psi_d", "deg"))
 #: table style inside the HTML panes (their shadow DOM does not see the page's CSS)
-TABLE_CSS = ("table { border-collapse: collapse; font-size: 0.85rem; } "
-             "th, td { padding: 2px 8px; border-bottom: 1px solid #e3e8ee; text-align: right; } "
+TABLE_CSS = (":host { width: 100%; } "
+             "table { border-collapse: collapse; font-size: 0.78rem; width: 100%; table-layout: auto; } "
+             "th, td { padding: 2px 3px; border-bottom: 1px solid #e3e8ee; text-align: right; "
+             "font-variant-numeric: tabular-nums; } "
+             "td { white-space: nowrap; } th { font-weight: 600; vertical-align: bottom; } "
              "td:first-child, th:first-child { text-align: left; }")
 PAPER_NOTE = ("**Paper preset**: RRC ROV II, the paper's PID (Kp = [11, 11, 9, 1], Ki = [2, 4, 1, 2], "
               "Kd = [1, 1, 2, 1]), set point [0.5, 0, 1, 0, 0, 0], 100 s. Heave overshoots by about 68 %; "
@@ -55,13 +58,13 @@ def _fmt(v):
         return "&ndash;"
     if isinstance(v, float) and math.isinf(v):
         return "not settled" if v > 0 else "-inf"
-    return f"{v:.4g}"
+    return f"{v:.3g}".replace("e-0", "e-").replace("e+0", "e+")
 
 
 def metrics_html(metrics, css="rda-tuner-metrics"):
     """The metrics table (one row per DOF) and the actuator line, as HTML."""
     rows, act = tm.metrics_rows(metrics)
-    head = "".join(f"<th>{label}</th>" for _, label in tm.METRIC_COLUMNS)
+    head = "".join(f'<th title="{label}">{tm.METRIC_HEADERS.get(label, label)}</th>' for _, label in tm.METRIC_COLUMNS)
     body = "".join("<tr><td><b>" + r[0] + "</b></td>" + "".join(f"<td>{_fmt(v)}</td>" for v in r[1:]) + "</tr>"
                    for r in rows)
     extra = ", ".join(f"{label}: {_fmt(act[k])}" for k, label in tm.ACTUATOR_COLUMNS if k in act)
@@ -102,9 +105,9 @@ class TunerPage(pn.viewable.Viewer):
         self.preset = pn.widgets.Button(label="Paper preset", color="success", css_classes=["rda-tuner-preset"])
         self.setpoint_widgets = [pn.widgets.FloatInput(label=f"{n} [{u}]", value=v, width=78)
                                  for (n, u), v in zip(SETPOINT_FIELDS, tm.PAPER_SETPOINT)]
-        self.duration = pn.widgets.FloatInput(label="Duration [s]", value=tm.PAPER_T_FINAL, start=0.0, width=100)
-        self.reference = pn.widgets.Select(label="Reference shape", options=tm.REFERENCES, value="step", width=230)
-        self.ref_omega = pn.widgets.FloatInput(label="omega [rad/s]", value=0.2, step=0.05, width=100)
+        self.duration = pn.widgets.FloatInput(label="Duration [s]", value=tm.PAPER_T_FINAL, start=0.0, width=90)
+        self.reference = pn.widgets.Select(label="Reference shape", options=tm.REFERENCES, value="step", width=160)
+        self.ref_omega = pn.widgets.FloatInput(label="omega [rad/s]", value=0.2, step=0.05, width=95)
         self.gains = GainEditor()
         self.pin_button = pn.widgets.Button(label="Pin run", color="light", css_classes=["rda-tuner-pin"])
         self.unpin_button = pn.widgets.Button(label="Clear pin", color="light", disabled=True)
@@ -113,7 +116,8 @@ class TunerPage(pn.viewable.Viewer):
         self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width",
                                    height=30)
         self.plots = ResponsePlots()
-        self.metrics_pane = pn.pane.HTML("", sizing_mode="stretch_width", height=150, stylesheets=[TABLE_CSS])
+        self.metrics_pane = pn.pane.HTML("", sizing_mode="stretch_width", min_height=120, stylesheets=[TABLE_CSS],
+                                         css_classes=["rda-tuner-metrics-pane"])
         # auto-tune
         self.method = pn.widgets.Select(label="Method", options=list(rda.tuning.METHODS), value="Nelder-Mead",
                                         width=170)
@@ -577,7 +581,7 @@ class TunerPage(pn.viewable.Viewer):
             pn.pane.HTML('<h3 class="rda-section-title">Auto-tune</h3>'
                          '<small>rda.tuning.tune from the sliders\' gains: minimise ITAE with overshoot <= 10 %, '
                          '2 % settling <= 60 s and no saturation (runs in a worker process).</small>'),
-            pn.Row(self.method, self.max_evaluations, self.tune_seed),
+            pn.FlexBox(self.method, self.max_evaluations, self.tune_seed, sizing_mode="stretch_width"),
             pn.Row(self.tune_button, self.tune_cancel), self.tune_progress, self.tune_status, self.compare_pane,
             sizing_mode="stretch_width")
         return pn.Column(self.alert, self.note, self.status, self.plots,
@@ -590,8 +594,8 @@ class TunerPage(pn.viewable.Viewer):
                          "state-dependent term |&Delta;| &lt;= 0.001 ||L|| + 0.001; every sample runs in one "
                          "batched integration (rda.robustness). Specifications: overshoot <= 10 %, "
                          "2 % settling <= 60 s.</small>"),
-            pn.Row(self.n_samples, self.mc_seed, *self.bound_widgets.values()),
-            pn.Row(self.mc_button, self.wc_button, self.mc_cancel), self.mc_progress, self.mc_alert,
+            pn.FlexBox(self.n_samples, self.mc_seed, *self.bound_widgets.values(), sizing_mode="stretch_width"),
+            pn.FlexBox(self.mc_button, self.wc_button, self.mc_cancel, sizing_mode="stretch_width"), self.mc_progress, self.mc_alert,
             self.mc_status, self.envelope, sizing_mode="stretch_width")
 
     def __panel__(self):
@@ -607,5 +611,5 @@ class TunerPage(pn.viewable.Viewer):
             pn.pane.HTML('<h3 class="rda-section-title">Gains</h3>'), self.gains,
             pn.Row(self.pin_button, self.unpin_button),
             pn.pane.HTML('<h3 class="rda-section-title">Export</h3>'), pn.Row(self.dl_toml, self.dl_json),
-            self.dl_csv, width=420)
+            self.dl_csv, width=400)
         return pn.Row(controls, self.tabs, sizing_mode="stretch_width")

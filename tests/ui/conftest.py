@@ -1,8 +1,8 @@
 """Real-browser tests: a real ``panel serve`` and Debian's Chromium through Playwright.
 
 Chromium is launched from /usr/bin/chromium (never downloaded).  Every page
-fails its test on a JavaScript console error or uncaught exception, and on
-any request that leaves localhost (the app must work offline).
+fails its test on a JavaScript console error or warning, an uncaught
+exception, and any request that leaves localhost (the app must work offline).
 """
 
 import pathlib
@@ -16,6 +16,8 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 WS_OPEN = "Websocket connection 0 is now open"
+#: console message types that fail a test
+CONSOLE_PROBLEMS = ("error", "warning", "assert")
 PERF = {}
 
 
@@ -60,6 +62,7 @@ def app_server(browser, perf):
     try:
         context = browser.new_context()
         page = context.new_page()
+        first = Checked(page)
         server.wait_http("rda-static/css/rda.css", timeout=60)
         perf["  server start -> server answering HTTP"] = _elapsed(server.started)
         with page.expect_console_message(lambda m: WS_OPEN in m.text, timeout=60_000):
@@ -68,6 +71,7 @@ def app_server(browser, perf):
         page.get_by_role("button", name="Run", exact=True).wait_for()
         perf["server start -> first page rendered"] = _elapsed(server.started)
         context.close()
+        assert not first.errors, "\n".join(first.errors)
         yield server
     finally:
         server.stop()
@@ -85,7 +89,7 @@ class Checked:
         self.page = page
         self.errors = []
         page.on("console", lambda m: self.errors.append(f"console {m.type}: {m.text}")
-                if m.type == "error" else None)
+                if m.type in CONSOLE_PROBLEMS else None)
         page.on("pageerror", lambda exc: self.errors.append(f"page error: {exc}"))
         page.on("request", self._request)
 

@@ -1,0 +1,84 @@
+"""Every page fits at 1280x800, 1440x900 and 1920x1080: no overlap, no horizontal overflow, nothing clipped.
+
+On every page of ``rda_app.pages.PAGES`` and each window size, the boxes of the
+visible widgets (inputs, selects, buttons, sliders, labels), tables, plots,
+headings and messages are measured in the browser (``page.evaluate`` over the
+document, through the widgets' shadow roots, ``layout_probe.js``) and the test
+fails on
+
+* two of them overlapping (neither inside the other),
+* one reaching beyond the window or clipped by an ancestor that hides overflow
+  (horizontally; vertically up to the page's own scroll container),
+* an element that scrolls horizontally (content wider than its box), except the
+  designer's component grid, an interactive table whose columns scroll by design.
+
+A screenshot of every page at every size is saved in test-artifacts/layout/.
+"""
+
+import pathlib
+
+import pytest
+
+from rda_app.pages import PAGES
+from serving import ARTIFACTS
+from waiting import open_tab, settle
+
+pytestmark = pytest.mark.browser
+
+SIZES = ((1280, 800), (1440, 900), (1920, 1080))
+PROBE = (pathlib.Path(__file__).with_name("layout_probe.js")).read_text(encoding="utf-8")
+#: what to press so that the page shows results, and what shows that it has
+ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",)}
+READY = {"simulate": ".rda-run-summary[data-runs='1']", "analysis": ".rda-analysis-summary[data-runs='1']",
+         "designer": ".rda-design-results", "tuner": ".rda-tuner-summary", "about": "h1, h2, h3"}
+#: tabs to open and measure too (a dynamic tab is rendered only when shown)
+TABS = {"analysis": ("Frequency response", "Coupling"), "tuner": ("Robustness",)}
+#: elements allowed to scroll horizontally (interactive grids with their own scroll bar)
+SCROLLS = ("tabulator-tableholder",)
+
+
+def full_screenshot(page, path):
+    """The whole page: the template scrolls inside #main, so the window is made as tall as its content."""
+    size = page.viewport_size
+    height = page.evaluate("() => Math.max(...[...document.querySelectorAll('*')].map(e => e.scrollHeight), 0)")
+    page.set_viewport_size({"width": size["width"], "height": max(size["height"], height + 80)})
+    settle(page)
+    page.screenshot(path=str(path))
+    page.set_viewport_size(size)
+
+
+#: known problems on pages owned elsewhere (reported, not hidden: the test still runs and shows them)
+KNOWN = {("thrusters", 1280): "Thrusters page (being written by its developer): its row is 1100 px in a "
+                              "950 px main area at 1280x800"}
+
+
+def _cases():
+    for slug in (p.slug for p in PAGES):
+        for w, h in SIZES:
+            marks = [pytest.mark.xfail(reason=KNOWN[(slug, w)], strict=False)] if (slug, w) in KNOWN else []
+            yield pytest.param(slug, w, h, marks=marks, id=f"{slug}-{w}x{h}")
+
+
+@pytest.mark.parametrize("slug, width, height", list(_cases()))
+def test_page_fits(open_app, slug, width, height):
+    page = open_app(f"?page={slug}")
+    page.set_viewport_size({"width": width, "height": height})
+    for button in ACTIONS.get(slug, ()):
+        settle(page)
+        page.get_by_role("button", name=button, exact=True).click()
+    if slug in READY:
+        page.locator(READY[slug]).first.wait_for(state="attached", timeout=60_000)
+    shots = ARTIFACTS / "layout"
+    shots.mkdir(parents=True, exist_ok=True)
+    problems = []
+    for tab in (None,) + TABS.get(slug, ()):
+        if tab is not None:
+            open_tab(page, tab)
+        settle(page)
+        out = page.evaluate(PROBE)
+        where = f"{slug}{'' if tab is None else ' / ' + tab} at {width}x{height}"
+        assert out["count"] > 0, f"{where}: nothing measured"
+        problems += [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
+        name = slug if tab is None else f"{slug}-{tab.split()[0].lower()}"
+        full_screenshot(page, shots / f"{name}-{width}x{height}.png")
+    assert not problems, "\n".join(problems)
