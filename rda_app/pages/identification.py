@@ -237,7 +237,9 @@ class IdentificationPage(pn.viewable.Viewer):
         self.body.objects = [gain, phase,
                              pn.pane.Markdown("**Measured against rda.linearize at the same operating point**"),
                              pn.pane.DataFrame(table, index=False, float_format="{:.5g}".format,
-                                               css_classes=["rda-table", "rda-ident-table"])]
+                                               css_classes=["rda-table", "rda-ident-table"],
+                                               sizing_mode="stretch_width",
+                                               stylesheets=[":host { overflow-x: auto; max-width: 100%; }"])]
 
     def __panel__(self):
         controls = pn.Column("## Identification", self.picker, self.input, self.output, self.w_min, self.w_max,

@@ -94,8 +94,9 @@ def test_controller_run_is_the_cores_and_a_bad_ramp_rate_is_refused(thrusters):
         np.testing.assert_allclose(column(page, f"axial_flow__{key}"), r[key], rtol=1e-12, atol=1e-12,
                                    err_msg=key)
     # the axial-flow figure and the demand line are drawn (renderers by name in the document)
-    assert page.evaluate("() => ['axial_flow__u_p', 'axial_flow__command'].every("
-                         "n => Bokeh.documents[0].get_model_by_name(n) !== null)")
+    assert page.evaluate("() => ['axial_flow__u_p', 'axial_flow__command'].every(n => {"
+                         " try { return Bokeh.documents[0].get_model_by_name(n) !== null }"
+                         " catch (e) { return /Multiple models/.test(String(e)) } })")
     # a ramp with a bad rate: refused by name, marked, the plot kept
     page.locator(".rda-thr-shape select").select_option(label="Ramp")
     wait_runs(page, n + 2)
