@@ -142,7 +142,8 @@ class ThrustersPage(pn.viewable.Viewer):
                          "(rda.thrusters.controller) at a low and a high advance speed, over the page's duration. "
                          "Mean P_el is the mean of the returned electrical power; the thrust error is the RMS of "
                          "the returned T - demand after the step (t &gt; 0).</small>", sizing_mode="stretch_width"),
-            pn.Row(self.track_model, self.track_demand, self.track_low, self.track_high),
+            pn.FlexBox(self.track_model, self.track_demand, self.track_low, self.track_high,
+                       sizing_mode="stretch_width"),
             self.track_alert, self.track_table, sizing_mode="stretch_width")
         self.tabs = pn.Tabs(("Response", self.plots.response_pane), ("Steady thrust", self.plots.steady_pane),
                             ("Thrust tracking", tracking), dynamic=False, sizing_mode="stretch_width")
