@@ -460,7 +460,10 @@ class PropellerThrusters:
         """
         from rda_core.simulation import simulate
         from rda_core.thrusters.bench import TestBench
-        one = self.with_params(names=(self.names[0],), T=np.array([[1.0], [0], [0], [0], [0], [0]]))
+        single = {"names": (self.names[0],), "T": np.array([[1.0], [0], [0], [0], [0], [0]])}
+        if getattr(self, "thrust_curve", None) is not None:
+            single["command_limits"] = self.input_limits[:1]
+        one = self.with_params(**single)
         drive = None
         if controller is not None:
             drive = type(controller)(controller.mode, one, **controller.options)

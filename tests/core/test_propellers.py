@@ -322,3 +322,11 @@ def test_bench_response_with_a_controller_and_a_time_varying_demand():
     np.testing.assert_allclose(sine["command"], 5.0 * np.sin(3 * sine["t"]), atol=1e-12)
     axial = rda.thrusters.model("axial_flow").default_for("rrc_rov2").response(10.0, t_final=1.0)
     assert "u_p" in axial and axial["u_p"][-1] > 0          # the propeller's axial flow builds up
+
+
+def test_bench_response_of_a_thrust_curve_set():
+    """The T200 set (normalised command through its published curve) runs on the bench too."""
+    th = rda.thrusters.model("ambient_flow").default_for("bluerov2_heavy")
+    r = th.response(0.5, t_final=2.0)
+    assert r["T"][-1] == pytest.approx(th.steady_thrust(0.5)[0], rel=1e-6)
+    assert r["T"][-1] == pytest.approx(float(np.polynomial.Polynomial(T200_CURVE)(0.5)), abs=0.05)
