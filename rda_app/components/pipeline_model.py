@@ -78,7 +78,7 @@ FIELDS = {
     "speed": Field("Speed along the pipe", "m/s", 0.0, 2.0, 0.2, low_open=True),
     "integral": Field("ILOS gain", "m/s", 0.0, 10.0, 0.5),
     "current_speed": Field("Current speed", "m/s", 0.0, 2.0, 0.2),
-    "current_direction": Field("Current towards (from north)", "deg", -360.0, 360.0, 90.0),
+    "current_direction": Field("Current direction", "deg", -360.0, 360.0, 90.0),
     "duration": Field("Duration", "s", 1.0, 3600.0, 300.0),
 }
 
@@ -239,7 +239,7 @@ def arrows(t, north, east, psi, n=25):
     return np.unique(np.clip(np.searchsorted(t, marks), 0, len(t) - 1))
 
 
-def output(pipe, los, res):
+def output(pipe, los, res, errors=None):
     """What the page shows of a run: plain columns (lists of floats) and the metrics, picklable.
 
     ``track``: ``t``, ``north`` (NED x), ``east`` (NED y), ``depth`` (z), ``psi_deg``, ``cross``,
@@ -249,7 +249,7 @@ def output(pipe, los, res):
     """
     t = np.asarray(res.t, dtype=float)
     north, east, z, psi = (np.asarray(res[k], dtype=float) for k in ("x", "y", "z", "psi"))
-    e = G.cross_track_error(pipe, res)
+    e = G.cross_track_error(pipe, res) if errors is None else errors
     sp = los.setpoints(res)
     if pipe.seabed_depth is not None:
         alt = G.altitude(pipe, res)
@@ -271,10 +271,12 @@ def output(pipe, los, res):
                      "length": float(pipe.length), "pipe": pipe.description, "seabed": pipe.seabed_depth is not None}}
 
 
-def csv_text(pipe, res):
+def csv_text(pipe, res, errors=None):
     """``res.to_csv()`` with the tracking errors appended: ``cross_track``, ``vertical_error``,
-    ``along_error``, ``s_closest`` [m] (and ``altitude`` [m] on a seabed profile)."""
-    e = G.cross_track_error(pipe, res)
+    ``along_error``, ``s_closest`` [m] (and ``altitude`` [m] on a seabed profile).
+
+    ``errors``: ``rda.guidance.cross_track_error(pipe, res)`` when already computed."""
+    e = G.cross_track_error(pipe, res) if errors is None else errors
     cols = [("cross_track", e.cross), ("vertical_error", e.vertical), ("along_error", e.along),
             ("s_closest", e.s)]
     if pipe.seabed_depth is not None:
@@ -289,5 +291,6 @@ def csv_text(pipe, res):
 def tracking_job(spec, report=None, cancel=None):
     """Worker: run ``spec``; yield :func:`output` (the plots), then the CSV text."""
     pipe, los, res = simulate(spec, progress=report, cancel=cancel)
-    yield output(pipe, los, res)
-    yield csv_text(pipe, res)
+    errors = G.cross_track_error(pipe, res)
+    yield output(pipe, los, res, errors)
+    yield csv_text(pipe, res, errors)

@@ -33,10 +33,6 @@ table.rda-pipeline-metrics td.v { text-align: right; font-variant-numeric: tabul
 """
 
 
-def _nan_to_none(values):
-    return [None if (v is None or not math.isfinite(v)) else v for v in values]
-
-
 def format_metric(key, value):
     """Text of one metric value: ``not reached`` for inf, ``not settled`` for NaN, else 4 significant digits."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -49,7 +45,8 @@ def format_metric(key, value):
 def metrics_html(metrics, runs=0):
     """The metrics table (``tracking_summary``) as HTML; labels are ours, values numbers."""
     if not metrics:
-        return '<p class="rda-pipeline-nometrics"><i>No run yet.</i></p>'
+        text = "No run yet." if not runs else "No run on this pipe yet: press Run tracking."
+        return f'<p class="rda-pipeline-nometrics"><i>{text}</i></p>'
     rows = "".join(f'<tr data-key="{key}"><td>{esc(label)}</td><td class="v" data-value="{metrics[key]!r}">'
                    f'{esc(format_metric(key, metrics[key]))}</td><td>{esc(unit)}</td></tr>'
                    for key, label, unit in METRICS if key in metrics)
@@ -57,11 +54,18 @@ def metrics_html(metrics, runs=0):
             f'(rda.guidance.tracking_summary)</th><th>Value</th><th>Unit</th></tr></thead><tbody>{rows}</tbody></table>')
 
 
-def _legend_outside(fig):
-    fig.legend.click_policy = "hide"
-    fig.legend.location = "top_right"
-    fig.legend.background_fill_alpha = 0.7
-    fig.legend.label_text_font_size = "9pt"
+def _legend(fig, outside=True):
+    legend = fig.legend[0]
+    legend.click_policy = "hide"
+    legend.background_fill_alpha = 0.7
+    legend.label_text_font_size = "9pt"
+    if outside:      # a row above the plot: never over the curves (a legend at the right would narrow
+        legend.orientation = "horizontal"   # the plan view: Bokeh aligns the frames of a column's plots)
+        legend.margin = 0
+        legend.padding = 2
+        fig.add_layout(legend, "above")
+    else:
+        legend.location = "top_right"
 
 
 class PipelinePlots:
@@ -79,13 +83,15 @@ class PipelinePlots:
         self.depth = self._time_figure("Depth (down)", "depth z [m]",
                                        (("depth", "vehicle z", "#1f77b4", "solid"),
                                         ("pipe_depth", "pipe at closest point", "#2ca02c", "dashed"),
-                                        ("seabed", "seabed under vehicle", "#8c564b", "dotted")))
+                                        ("seabed", "seabed (profiles only)", "#8c564b", "dotted")))
         self.depth.y_range.flipped = True
         self.altitude = self._time_figure("Altitude over the seabed", "altitude [m]",
                                           (("altitude", "altitude", "#9467bd", "solid"),))
-        self.altitude.visible = False
         self.panes = [pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in
                       (self.plan, self.cross, self.depth, self.altitude)]
+        # the altitude figure is on the page only after a seabed run (a hidden figure has no size, and
+        # BokehJS warns that it "could not set initial ranges")
+        self.altitude_box = pn.Column(sizing_mode="stretch_width")
 
     # ------------------------------------------------------------------ figures
     def _plan(self):
@@ -105,11 +111,11 @@ class PipelinePlots:
                                                          ("east y", "@east{0.000} m"),
                                                          ("heading", "@psi_deg{0.0} deg"),
                                                          ("cross-track", "@cross{0.0000} m")]))
-        _legend_outside(fig)
+        _legend(fig, outside=False)
         return fig
 
     def _time_figure(self, title, ylabel, lines):
-        fig = figure(title=title, height=260, sizing_mode="stretch_width", x_axis_label="t [s]",
+        fig = figure(title=title, height=230, sizing_mode="stretch_width", x_axis_label="t [s]",
                      y_axis_label=ylabel, tools=TOOLS)
         anchor_ranges(fig)
         fig.y_range.min_interval = 0.02
@@ -118,7 +124,7 @@ class PipelinePlots:
                          legend_label=label)
             fig.add_tools(HoverTool(renderers=[r], mode="vline",
                                     tooltips=[("t", "@t{0.0} s"), (label, f"@{key}{{0.0000}} m")]))
-        _legend_outside(fig)
+        _legend(fig)
         return fig
 
     # ------------------------------------------------------------------ data
@@ -135,7 +141,8 @@ class PipelinePlots:
         p = out["pipe"]
         self.show_pipe(p["north"], p["east"], p["depth"])
         tr = out["track"]
-        self.track.data = {k: _nan_to_none(tr[k]) if k in ("seabed", "altitude") else list(tr[k])
+        # NaN (no seabed) as a float array: BokehJS leaves a gap (a null in a list would be drawn as 0)
+        self.track.data = {k: np.asarray(tr[k], dtype=float) if k in ("seabed", "altitude") else list(tr[k])
                            for k in TRACK_COLUMNS}
         h = out["heading"]
         north, east, psi = (np.asarray(h[k], dtype=float) for k in ("north", "east", "psi"))
@@ -143,4 +150,8 @@ class PipelinePlots:
         ln = 0.035 * span
         self.heading.data = {"x_start": east.tolist(), "y_start": north.tolist(),
                              "x_end": (east + ln * np.sin(psi)).tolist(), "y_end": (north + ln * np.cos(psi)).tolist()}
-        self.altitude.visible = bool(out["info"]["seabed"])
+        self.altitude_box.objects = [self.panes[3]] if out["info"]["seabed"] else []
+
+    @property
+    def altitude_shown(self):
+        return bool(self.altitude_box.objects)

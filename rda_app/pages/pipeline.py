@@ -35,6 +35,9 @@ NOTE_CSS = ".rda-pipeline-note { font-size: 0.8rem; color: #555; line-height: 1.
 DEFAULT_CONTROLLER = "NonlinearPID"
 #: job kind (its wall-clock limit is rda_app.jobs' default unless RDA_JOB_LIMITS names it)
 JOB_KIND = "pipeline"
+#: the tables' column headers (narrow column; the note above the table says what they are)
+SHORT_TITLES = {"x north [m]": "x (N) [m]", "y east [m]": "y (E) [m]", "z depth [m]": "z down [m]",
+                "seabed depth [m]": "bed depth [m]"}
 
 
 def _note(html, **kw):
@@ -51,8 +54,9 @@ class PointsTable(pn.viewable.Viewer):
         self.columns = columns
         titles = [c[0] for c in columns]
         self.table = pn.widgets.Tabulator(pd.DataFrame(list(rows), columns=titles, dtype=float), show_index=False,
-                                          selectable="checkbox", layout="fit_columns", height=190,
+                                          selectable="checkbox", layout="fit_columns", height=190, sortable=False,
                                           sizing_mode="stretch_width", css_classes=[css],
+                                          titles={t: SHORT_TITLES.get(t, t) for t in titles},
                                           editors={t: {"type": "number"} for t in titles})
         self.add = pn.widgets.Button(label="Add point", css_classes=[f"{css}-add"])
         self.remove = pn.widgets.Button(label="Remove selected", css_classes=[f"{css}-remove"])
@@ -120,8 +124,8 @@ class PipelinePage(pn.viewable.Viewer):
         self.controller = pn.widgets.Select(label="Controller (default_for gains)", sizing_mode="stretch_width",
                                             css_classes=["rda-pipeline-controller"])
         self.controller_note = _note("")
-        self.kind = pn.widgets.RadioButtonGroup(options=list(pm.KINDS), value="Straight", button_type="primary",
-                                                button_style="outline", css_classes=["rda-pipeline-kind"],
+        self.kind = pn.widgets.RadioButtonGroup(options=list(pm.KINDS), value="Straight", color="primary",
+                                                variant="outline", css_classes=["rda-pipeline-kind"],
                                                 sizing_mode="stretch_width")
         self.inputs = {}
         for key, f in pm.FIELDS.items():
@@ -302,6 +306,7 @@ class PipelinePage(pn.viewable.Viewer):
         self.plots.show_pipe(P[:, 0].tolist(), P[:, 1].tolist(), P[:, 2].tolist())
         if self.result is not None:      # the run shown was on another pipe
             self.plots.clear_run()
+            self.metrics.object = metrics_html(None, self.runs)
             self.summary.object = (f'<span class="rda-pipeline-summary" data-runs="{self.runs}">The pipe changed: '
                                    f'press Run tracking (run {self.runs} is in the CSV until then).</span>')
 
@@ -372,12 +377,12 @@ class PipelinePage(pn.viewable.Viewer):
             title('<h3 class="rda-section-title">Guidance (LOS / ILOS) and current</h3>'),
             pn.FlexBox(f["lookahead"], f["speed"], f["integral"], f["current_speed"], f["current_direction"],
                        f["duration"], sizing_mode="stretch_width"),
-            _note("ILOS gain 0: plain LOS. The current flows towards the direction given (90 deg: towards "
-                  "the east)."),
+            _note("ILOS gain 0: plain LOS. Current direction: where the water flows towards, clockwise from "
+                  "north (90 deg: towards the east, a cross current on a pipe along north)."),
             self.check, self.job, self.download, width=440)
         right = pn.Column(self.summary, self.plots.panes[0],
-                          pn.Row(self.plots.panes[1], self.plots.panes[2], sizing_mode="stretch_width"),
-                          self.plots.panes[3],
+                          self.plots.panes[1], self.plots.panes[2],
+                          self.plots.altitude_box,
                           title('<h3 class="rda-section-title">Metrics</h3>'), self.metrics,
                           sizing_mode="stretch_width", min_width=420)
         return pn.Row(left, right, sizing_mode="stretch_width")
