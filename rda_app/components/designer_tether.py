@@ -172,7 +172,8 @@ class TetherSection(pn.viewable.Viewer):
         self.resid.data = {"x": sweep.offsets[ok], **{k[0]: (good[k].residuals if k in good else np.full(nres, np.nan))
                                                        for k in ("horizontal", "vertical")}}
         eqs = [good[k].equation(y=f"F_{{{k[0]}}}", x="d", latex=True) for k in ("horizontal", "vertical") if k in good]
-        self.equations.object = "$$" + r"\\ ".join(eqs) + "$$" if eqs else ""
+        # one display block with gathered rows (a bare \\ does nothing in display mode: KaTeX warns)
+        self.equations.object = (r"$$\begin{gathered}" + r" \\ ".join(eqs) + r"\end{gathered}$$") if eqs else ""
         slack = sweep.status.count("slack")
         failed = sweep.status.count("failed")
         r2 = ", ".join(f"R² ({k}) = {good[k].r2:.6f}" for k in good)

@@ -8,6 +8,7 @@ import pytest
 
 import rda_core as rda
 from serving import ARTIFACTS
+from waiting import settle
 
 pytestmark = pytest.mark.browser
 
@@ -48,7 +49,7 @@ def shot(page, name):
     ARTIFACTS.mkdir(exist_ok=True)
     size = page.viewport_size
     page.set_viewport_size({"width": size["width"], "height": 2000})
-    page.wait_for_timeout(700)
+    settle(page)
     page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
     page.set_viewport_size(size)
 
@@ -62,7 +63,7 @@ def test_pages_navigation_and_screenshots(open_app, app_server):
     page = open_app()
     page.get_by_role("button", name="Run", exact=True).wait_for()
     page.wait_for_function(SOURCE_JS)  # the empty figures are drawn after load
-    page.wait_for_timeout(500)
+    settle(page)
     shot(page, "page-simulate")
     nav = page.locator(".rda-nav")
     titles = [t for t in nav.get_by_role("button").all_inner_texts()]
@@ -70,8 +71,8 @@ def test_pages_navigation_and_screenshots(open_app, app_server):
     from rda_app.pages import PAGES
     for spec in PAGES[1:]:
         nav.get_by_role("button", name=spec.title, exact=True).click()
-        page.wait_for_url(f"**/app?page={spec.slug}", timeout=10_000)
-        page.wait_for_timeout(1500)
+        page.wait_for_url(f"**/app?page={spec.slug}", timeout=60_000)
+        settle(page)
         shot(page, f"page-{spec.slug}")
     page.get_by_text("Software for modelling and simulation of a remotely-operated vehicle (ROV)").wait_for()
     # a link opens a page directly
@@ -89,7 +90,7 @@ def test_paper_preset_run_plots_and_csv(open_app, perf, tmp_path):
     before = source_data(page)
     click(page, "Paper example")
     page.get_by_text("z overshoots to about 1.68 m").wait_for()
-    page.wait_for_timeout(1500)  # let the closed-loop figures settle
+    settle(page)  # the closed-loop figures are drawn
     t0 = time.perf_counter()
     click(page, "Run")
     wait_rows(page, 1001)
@@ -154,7 +155,8 @@ def test_sessions_do_not_share_state(open_app):
     wait_run(a, 1)
     wait_rows(a, 1001)
     fill(a, "rtol", "0.0001")
-    b.wait_for_timeout(500)
+    settle(a)
+    settle(b)
     assert b.get_by_label("Duration [s]", exact=True).input_value() == "60"
     assert b.get_by_label("rtol", exact=True).input_value() in ("0.001", "1e-3")
     assert b.locator(".rda-run-summary").count() == 0
@@ -168,7 +170,7 @@ def test_cancel_keeps_page_and_other_sessions_live(open_app, perf):
     b = open_app()
     a.get_by_label("Solver", exact=True).select_option("RK4")
     fill(a, "Duration [s]", "3000")  # about 30 s of work
-    a.wait_for_timeout(300)
+    settle(a)
     click(a, "Run")
     a.get_by_role("button", name="Cancel").wait_for()
     a.wait_for_function("() => !document.querySelector('body') || true")

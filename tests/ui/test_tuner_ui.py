@@ -11,6 +11,8 @@ import time
 import pytest
 
 import rda_core as rda
+from playwright.sync_api import expect
+from waiting import settle
 from test_browser import click, fill, shot
 
 pytestmark = pytest.mark.browser
@@ -60,6 +62,7 @@ def tuner(open_app):
     return page
 
 
+NEXT_FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => requestAnimationFrame(r))))"
 LISTEN_JS = """() => { const s = Bokeh.documents[0].get_model_by_name('rda-tuner-response');
   if (window.__listening) return; window.__listening = true;
   s.properties.data.change.connect(() => { if (window.__data !== null) return; window.__data = performance.now();
@@ -88,7 +91,7 @@ def test_gain_entry_and_slider_change_the_plot(tuner, perf):
         data_ms.append(d)
         drawn_ms.append(r)
         server.append(float(page.locator(".rda-tuner-summary").get_attribute("data-ms")))
-        page.wait_for_timeout(300)
+        settle(page)
     med = sorted(drawn_ms)[len(drawn_ms) // 2]
     perf["tuner: gain typed -> response data server-side (simulate + metrics), median of 5"] = \
         sorted(server)[2] / 1e3
@@ -113,7 +116,7 @@ def test_gain_entry_and_slider_change_the_plot(tuner, perf):
     page.mouse.down()
     for dx in (10, 20, 30, 40):
         page.mouse.move(box["x"] + box["width"] / 2 + dx, box["y"] + box["height"] / 2)
-        page.wait_for_timeout(50)
+        page.evaluate(NEXT_FRAMES)  # one move per few drawn frames, as a hand would
     page.mouse.up()
     wait_z_changed(page, before)
     perf["tuner: slider drag (4 moves, ~0.3 s) started -> last plot redrawn"] = time.perf_counter() - t0
@@ -128,7 +131,7 @@ def test_bad_gain_shows_message(tuner):
     entry = page.locator(".rda-gain-Kd-x input").first
     entry.fill("-1")
     entry.press("Enter")
-    page.locator(".rda-tuner-error").get_by_text("Kd must be >= 0", exact=False).wait_for(timeout=20_000)
+    page.locator(".rda-tuner-error").get_by_text("Kd x [N s/m]: must be >= 0", exact=False).wait_for(timeout=20_000)
     assert "Traceback" not in page.content()
     assert data(page)["z"] == before
 
@@ -138,7 +141,7 @@ def test_auto_tune_cancel_then_run(tuner, perf):
     fill(page, "Max. evaluations", 5000)
     click(page, "Auto-tune")
     page.locator(".rda-tuner-tuning").wait_for(timeout=20_000)
-    page.wait_for_timeout(1500)
+    expect(page.locator(".rda-tuner-tune-progress progress")).not_to_have_attribute("value", "0", timeout=30_000)
     click(page, "Cancel")
     page.locator(".rda-tuner-tune-done[data-cancelled='1']").wait_for(timeout=30_000)
     assert page.locator(".rda-gain-Kp-z input").first.input_value() in ("9", "9.0", "9.00")

@@ -5,6 +5,7 @@ import time
 import pytest
 
 import rda_core as rda
+from waiting import settle
 from test_browser import click, shot, wait_run
 
 pytestmark = pytest.mark.browser
@@ -21,7 +22,7 @@ def test_every_vehicle_runs_60_s_on_simulate(open_app):
     page.get_by_role("button", name="Run", exact=True).wait_for()
     for k, name in enumerate(rda.vehicles.available(), start=1):
         choose_vehicle(page, name)
-        page.wait_for_timeout(800)
+        settle(page)
         assert page.get_by_label("Duration [s]", exact=True).input_value() == "60"
         click(page, "Run")
         wait_run(page, k, timeout=120_000)
@@ -35,7 +36,7 @@ def test_analysis_dashboard_for_every_vehicle_and_report(open_app, perf, tmp_pat
     page.get_by_role("button", name="Analyse", exact=True).wait_for()
     for k, name in enumerate(rda.vehicles.available(), start=1):
         choose_vehicle(page, name)
-        page.wait_for_timeout(500)
+        settle(page)
         t0 = time.perf_counter()
         click(page, "Analyse")
         page.locator(f".rda-analysis-summary[data-runs='{k}']").wait_for(timeout=60_000)
