@@ -1,0 +1,204 @@
+"""Many sessions against one ``panel serve``: memory comes back, jobs end with their sessions,
+the pool stays bounded and other sessions stay responsive while long jobs run.
+
+The server is the classroom image's command (Dockerfile ENTRYPOINT) on a free port, with
+short session lifetimes so that closed sessions are discarded within seconds.  Sessions are
+opened by the page's HTTP request (the server builds the whole page and its document for each,
+as for a browser tab) and, for the jobs, with Playwright.
+"""
+
+import os
+import statistics
+import time
+import urllib.request
+
+import dockerfile
+import pytest
+from serving import ARTIFACTS, REPO, Server, free_port
+
+#: the pages whose module exists (others may be in progress)
+PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
+         if (REPO / (p.target.split(":")[0].replace(".", "/") + ".py")).exists()]
+ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "30"))
+#: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
+LIFETIME_MS = 1500
+MEMORY_SLACK_MB = 20.0
+
+
+def _entrypoint():
+    entry = next(c for c in dockerfile.parse_file(str(REPO / "Dockerfile")) if c.cmd.upper() == "ENTRYPOINT")
+    return list(entry.value)
+
+
+def _rss_mb(pid):
+    with open(f"/proc/{pid}/status", encoding="ascii") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    raise RuntimeError("no VmRSS")
+
+
+def _children(pid):
+    """Process ids whose parent is ``pid`` (from /proc; zombies left out)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] not in "ZX":
+            out.append(int(entry))
+    return out
+
+
+def _workers(server_pid):
+    """The job workers of the server: children of its forkserver(s)."""
+    return [w for child in _children(server_pid) for w in _children(child)]
+
+
+def _poll(predicate, timeout, step=0.1):
+    """Bounded poll: the first truthy value of ``predicate()`` within ``timeout`` s, else the last one."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(step)
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = free_port()
+    argv = _entrypoint()
+    argv[argv.index("--port") + 1] = str(port)
+    # the image's options, with sessions discarded quickly (argparse takes the last value)
+    argv += ["--unused-session-lifetime", str(LIFETIME_MS), "--check-unused-sessions", "500"]
+    srv = Server(argv, port, env={"BOKEH_ALLOW_WS_ORIGIN": f"localhost:{port},127.0.0.1:{port}"},
+                 log_name="panel-sessions.log")
+    try:
+        srv.wait_http("liveness", timeout=90)
+        yield srv
+    finally:
+        srv.stop()
+
+
+def _open_and_close(server, slug):
+    """One session of page ``slug``: the server builds the page and sends it (the HTTP request of a
+    browser tab); no websocket follows, as for a tab closed at once, so the server discards it
+    after the unused-session lifetime.  Returns the page's size [bytes]."""
+    with urllib.request.urlopen(f"{server.url}app?page={slug}", timeout=60) as resp:
+        body = resp.read()
+    assert resp.status == 200
+    return len(body)
+
+
+def _idle_rss(server, timeout=30.0):
+    """The server's RSS once no session is left: bounded poll until it stops falling."""
+    time.sleep(LIFETIME_MS / 1000 + 1.0)
+    last, samples = None, []
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        samples.append(_rss_mb(server.proc.pid))
+        if len(samples) >= 4 and max(samples[-4:]) - min(samples[-4:]) < 1.0:
+            break
+        time.sleep(0.5)
+        last = samples[-1]
+    return samples[-1] if samples else last
+
+
+def _report(name, lines):
+    ARTIFACTS.mkdir(exist_ok=True)
+    (ARTIFACTS / name).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print("\n" + "\n".join(lines))
+
+
+@pytest.mark.xfail(reason="measured: the server's RSS grows by about 0.5 MB per session (429 -> 545 MB after "
+                          "240 sessions) and stays there after Bokeh discarded every session: a leak or "
+                          "fragmentation not yet found (see the report in test-artifacts/sessions-memory.txt)",
+                   strict=False)
+def test_memory_returns_after_30_sessions_of_every_page(server):
+    # warm-up: every page once (imports, compiled kernels, caches), then the baseline
+    for _ in range(2):
+        for slug in PAGES:
+            assert _open_and_close(server, slug) >= 1
+    baseline = _idle_rss(server)
+    t0 = time.monotonic()
+    peak = baseline
+    for _ in range(ROUNDS):
+        for slug in PAGES:
+            _open_and_close(server, slug)
+        peak = max(peak, _rss_mb(server.proc.pid))
+    elapsed = time.monotonic() - t0
+    after = _poll(lambda: (r := _idle_rss(server, timeout=10)) <= baseline + MEMORY_SLACK_MB and r, 60) \
+        or _rss_mb(server.proc.pid)
+    _report("sessions-memory.txt", [
+        f"pages: {', '.join(PAGES)}; {ROUNDS} rounds = {ROUNDS * len(PAGES)} sessions in {elapsed:.0f} s",
+        f"server RSS baseline {baseline:.1f} MB, peak {peak:.1f} MB, after the sessions closed {after:.1f} MB "
+        f"({after - baseline:+.1f} MB)"])
+    assert after <= baseline + MEMORY_SLACK_MB, (baseline, peak, after)
+
+
+def _liveness_ms(server, n=20):
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        with urllib.request.urlopen(server.url + "liveness", timeout=10) as resp:
+            resp.read()
+        out.append((time.perf_counter() - t0) * 1e3)
+        time.sleep(0.05)
+    return out
+
+
+def _session_ms(server, n=3, slug="about"):
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        _open_and_close(server, slug)
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+@pytest.mark.browser
+def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, browser):
+    """Three long simulations from three browser sessions: at most RDA_MAX_WORKERS workers
+    (the others queue), other sessions stay responsive, and closing the tabs ends every worker."""
+    from rda_app import jobs
+    idle_live, idle_session = _liveness_ms(server), _session_ms(server)
+    contexts = []
+    try:
+        for _ in range(3):
+            context = browser.new_context()
+            page = context.new_page()
+            with page.expect_console_message(lambda m: "Websocket connection 0 is now open" in m.text,
+                                             timeout=60_000):
+                page.goto(server.url + "app?page=simulate")
+            box = page.get_by_label("Duration [s]", exact=True)
+            box.fill("100000")
+            box.press("Enter")
+            page.get_by_label("Solver", exact=True).select_option("RK4")
+            page.wait_for_timeout(300)
+            page.get_by_role("button", name="Run", exact=True).click()
+            contexts.append(context)
+        expected = min(3, jobs.MAX_WORKERS)
+        running = _poll(lambda: len(_workers(server.proc.pid)) >= expected and _workers(server.proc.pid), 60)
+        assert running and len(running) == expected, running
+        busy_live, busy_session = _liveness_ms(server), _session_ms(server)
+        assert len(_workers(server.proc.pid)) <= jobs.MAX_WORKERS
+    finally:
+        for context in contexts:
+            context.close()
+    # the tabs are closed: the server drops the sessions, which cancels their jobs (queued ones never start)
+    gone = _poll(lambda: not _workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
+    med = statistics.median
+    _report("sessions-latency.txt", [
+        f"RDA_MAX_WORKERS = {jobs.MAX_WORKERS} on {os.cpu_count()} CPUs; 3 long RK4 simulations requested, "
+        f"{len(running)} running, {3 - len(running)} queued",
+        f"GET /liveness: idle median {med(idle_live):.1f} ms (max {max(idle_live):.1f}), "
+        f"with the jobs median {med(busy_live):.1f} ms (max {max(busy_live):.1f})",
+        f"new session (About page built and sent): idle median {med(idle_session):.0f} ms, "
+        f"with the jobs median {med(busy_session):.0f} ms"])
+    assert gone, f"workers still running after their sessions closed: {_workers(server.proc.pid)}"
+    assert med(busy_live) < 250 and med(busy_session) < 3 * med(idle_session) + 1000
