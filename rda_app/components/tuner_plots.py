@@ -61,13 +61,15 @@ def _has_data(values):
     return any(not math.isnan(float(v)) for v in values)
 
 
-def _show_dofs(panes, data, key):
-    """Only the figures of DOFs the run has (the DSRV has no x, y, psi to track)."""
-    for d, pane in zip(DOFS, panes):
-        col = data.get(key.format(d=d), ())
-        on = len(col) == 0 or _has_data(col)
-        if pane.visible != on:
-            pane.visible = on
+def _show_dofs(layout, panes, data, key):
+    """Only the figures of DOFs the run has (the DSRV has no x, y, psi to track).
+
+    The grid's objects are replaced (toggling a Bokeh pane's ``visible`` trips Panel 1.9 over
+    the pane's stylesheets)."""
+    shown = [pane for d, pane in zip(DOFS, panes)
+             if len(data.get(key.format(d=d), ())) == 0 or _has_data(data[key.format(d=d)])]
+    if shown != list(layout.objects):
+        layout.objects = shown
 
 
 class ResponsePlots(pn.viewable.Viewer):
@@ -96,7 +98,7 @@ class ResponsePlots(pn.viewable.Viewer):
 
     def show(self, data):
         self.source.data = dict(data)
-        _show_dofs(self.panes, data, "{d}")
+        _show_dofs(self.layout, self.panes, data, "{d}")
 
     def pin(self):
         """Keep a copy of the shown response (dashed)."""
@@ -133,7 +135,7 @@ class EnvelopePlots(pn.viewable.Viewer):
 
     def show(self, data):
         self.source.data = dict(data)
-        _show_dofs(self.panes, data, "{d}_nom")
+        _show_dofs(self.layout, self.panes, data, "{d}_nom")
 
     def show_worst(self, data):
         self.worst.data = dict(data)

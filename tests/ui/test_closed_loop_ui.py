@@ -33,3 +33,18 @@ def test_bluerov2_pid_reaches_set_point_on_simulate(open_app, perf):
     assert data["z"] == res["z"].tolist() and data["x"] == res["x"].tolist()
     assert data["x"][-1] == pytest.approx(0.5, abs=0.02) and data["z"][-1] == pytest.approx(1.0, abs=0.02)
     assert not page.locator(".rda-run-error").is_visible()
+
+
+def test_tuner_offers_lqr_for_the_dsrv(open_app):
+    """The DSRV takes only LQR: it is chosen with a note, the plots show the depth response only."""
+    page = open_app("?page=tuner")
+    page.locator(".rda-tuner-summary").wait_for(state="attached", timeout=60_000)
+    choose_vehicle(page, "dsrv")
+    page.locator(".rda-tuner-summary").filter(has_text="DSRV, LQR").wait_for(state="attached", timeout=60_000)
+    settle(page)
+    assert page.get_by_label("Controller", exact=True).input_value() == "LQR"
+    assert page.locator(".rda-tuner-choice").get_by_text("PID does not apply to DSRV", exact=False).is_visible()
+    assert page.get_by_label("z_d [m]", exact=True).is_visible()
+    assert page.get_by_label("x_d [m]", exact=True).count() == 0 or not page.get_by_label("x_d [m]").is_visible()
+    shown = page.evaluate("() => Bokeh.documents[0].get_model_by_name('rda-tuner-response').data.z.length")
+    assert shown > 1
