@@ -26,6 +26,7 @@ goes to ``on_error`` (the page shows a message), or is logged.
 import asyncio
 import functools
 import logging
+
 import panel as pn
 from panel.io.state import set_curdoc
 

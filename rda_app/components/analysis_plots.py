@@ -8,7 +8,7 @@ from html import escape
 
 import numpy as np
 import pandas as pd
-from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper, ColorBar
+from bokeh.models import ColorBar, ColumnDataSource, HoverTool, LinearColorMapper
 from bokeh.palettes import Category10_10, Viridis256
 from bokeh.plotting import figure
 
@@ -130,7 +130,8 @@ def gershgorin_figures(d, max_discs=40):
                    line_alpha=0.35, color=Category10_10[i % 10])
         src = ColumnDataSource({"re": c.real, "im": c.imag, "w": d.omega, "r": radius})
         r = fig.line("re", "im", source=src, line_width=2, color=Category10_10[i % 10])
-        fig.add_tools(HoverTool(renderers=[r], tooltips=[("omega", "@w{0.0000} rad/s"), ("g_ii", "@re{0.000} + @im{0.000}j"),
+        fig.add_tools(HoverTool(renderers=[r], tooltips=[("omega", "@w{0.0000} rad/s"),
+                                                         ("g_ii", "@re{0.000} + @im{0.000}j"),
                                                          ("radius", "@r{0.000}")]))
         fig.scatter([-1.0], [0.0], marker="cross", size=14, line_width=2, color="black")
         figs.append(fig)
@@ -170,7 +171,8 @@ def rga_figure(d):
 
 def modes_table(d):
     return pd.DataFrame({
-        "pole [1/s]": [f"{m.pole.real:.5g}{m.pole.imag:+.5g}j" if m.pole.imag else f"{m.pole.real:.5g}" for m in d.modes],
+        "pole [1/s]": [f"{m.pole.real:.5g}{m.pole.imag:+.5g}j" if m.pole.imag else f"{m.pole.real:.5g}"
+                       for m in d.modes],
         "wn [rad/s]": [m.wn for m in d.modes], "zeta": [m.zeta for m in d.modes],
         "moves": [", ".join(m.states) for m in d.modes],
         "stability": ["marginal" if m.marginal else "stable" if m.stable else "UNSTABLE" for m in d.modes]})

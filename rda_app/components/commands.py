@@ -19,7 +19,6 @@ from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.signals import KINDS, CommandSpec
 
-
 #: core units entered in another unit on the page: core unit -> (shown unit, core -> shown, shown -> core)
 ENTRY_UNITS = {"rad": ("deg", math.degrees, math.radians), "rad/s": ("deg/s", math.degrees, math.radians)}
 

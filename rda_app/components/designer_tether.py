@@ -82,7 +82,8 @@ class TetherSection(pn.viewable.Viewer):
         f = figure(title="Tether force on the vehicle vs horizontal offset", height=280, sizing_mode="stretch_width",
                    x_axis_label="offset [m]", y_axis_label="force [N] (NED)", tools="pan,wheel_zoom,reset,save")
         f.scatter("x", "h", source=self.points, size=7, color="#1b7fa6", legend_label="horizontal (BVP)")
-        f.scatter("x", "v", source=self.points, size=7, color="#c0392b", marker="triangle", legend_label="vertical (BVP)")
+        f.scatter("x", "v", source=self.points, size=7, color="#c0392b", marker="triangle",
+                  legend_label="vertical (BVP)")
         f.line("x", "h", source=self.curve, color="#1b7fa6", legend_label="horizontal fit")
         f.line("x", "v", source=self.curve, color="#c0392b", line_dash="dashed", legend_label="vertical fit")
         f.legend.location = "bottom_left"

@@ -55,7 +55,8 @@ def _time_figure(group, source, x_range):
         r = fig.line("t", sig.key, source=source, color=Category10_10[i % 10], line_width=2,
                      line_dash="dashed" if sig.dashed else "solid", legend_label=sig.key, name=sig.key)
         fig.add_tools(HoverTool(renderers=[r], mode="vline",
-                                tooltips=[("t", "@t{0.00} s"), (sig.key, f"@$name{{0.0000}} {tooltip_text(sig.unit)}")]))
+                                tooltips=[("t", "@t{0.00} s"),
+                                          (sig.key, f"@$name{{0.0000}} {tooltip_text(sig.unit)}")]))
     legend = fig.legend[0]
     legend.click_policy = "hide"
     legend.label_text_font_size = "9pt"

@@ -16,7 +16,6 @@ from rda_app.components.controllers import build, field_label, gain_dofs, gains_
 from rda_app.components.errors import InputError
 from rda_app.components.text import esc
 
-
 #: the slider's number box with a visible border (Panel draws it borderless, as plain text)
 ENTRY_CSS = (":host(.slider-edit) .bk-input-group .bk-input { border: 1px solid #8c99a3; border-radius: 4px; "
              "padding: 1px 24px 1px 6px; min-height: 26px; font-weight: 600; background: #fff; }")

@@ -90,12 +90,14 @@ class DesignerPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.example = rd.rrc_rov2_design()
-        self.name_input = pn.widgets.TextInput(label="Vehicle name", value=self.example.name, width=260, css_classes=["rda-vehicle-name"])
+        self.name_input = pn.widgets.TextInput(label="Vehicle name", value=self.example.name, width=260,
+                                               css_classes=["rda-vehicle-name"])
         self.water = pn.widgets.Select(label="Water", options=WATER, value=1024.0, width=220)
         self.rule = pn.widgets.Select(label="Added mass", options=RULES, value="strip", width=260)
         self.full = pn.widgets.Checkbox(label="full 6x6 (couplings)", value=True)
         self.damping = pn.widgets.Select(label="Quadratic damping", options=DAMPING, value="scaled", width=280)
-        self.reset = pn.widgets.Button(label="RRC ROV II example", color="success", css_classes=["rda-designer-example"])
+        self.reset = pn.widgets.Button(label="RRC ROV II example", color="success",
+                                       css_classes=["rda-designer-example"])
         self.table = ComponentTable(self.example.components)
         self.trim_bg = pn.widgets.FloatInput(label="target BG [m]", value=0.048, step=0.005, width=120)
         self.trim_float_z = pn.widgets.FloatInput(label="float z [m]", value=-0.2, step=0.01, width=120)
@@ -203,7 +205,8 @@ class DesignerPage(pn.viewable.Viewer):
             return None
 
     def __panel__(self):
-        title = lambda text: pn.pane.HTML(f'<h3 class="rda-section-title">{text}</h3>', sizing_mode="stretch_width")
+        def title(text):
+            return pn.pane.HTML(f'<h3 class="rda-section-title">{text}</h3>', sizing_mode="stretch_width")
         return pn.Column(
             title("Components"),
             pn.pane.HTML("<small>Body frame: x forward, y starboard, z down; sizes in metres. Give mass "

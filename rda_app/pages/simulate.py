@@ -17,19 +17,18 @@ import param
 
 import rda_core as rda
 from rda_app import jobs
-from rda_app.document import locked, run_locked, with_document_lock
 from rda_app.components.commands import OpenLoopEditor
-from rda_app.components.errors import InputError, describe
-from rda_app.components.text import Message, esc
 from rda_app.components.controller_editor import ControllerEditor
 from rda_app.components.controllers import for_worker
+from rda_app.components.errors import InputError, describe
 from rda_app.components.plots import ResultPlots
 from rda_app.components.solver import SolverSettings
+from rda_app.components.text import Message, esc
 from rda_app.components.vehicle_picker import VehiclePicker
+from rda_app.document import locked, run_locked, with_document_lock
 from rda_app.results import plant_units, plot_groups
 from rda_app.runner import SimulationSpec, run_simulation
 from rda_app.signals import CommandSpec
-
 
 OPEN_LOOP, CLOSED_LOOP = "Open loop", "Closed loop"
 

@@ -595,7 +595,8 @@ class TunerPage(pn.viewable.Viewer):
                          "batched integration (rda.robustness). Specifications: overshoot <= 10 %, "
                          "2 % settling <= 60 s.</small>"),
             pn.FlexBox(self.n_samples, self.mc_seed, *self.bound_widgets.values(), sizing_mode="stretch_width"),
-            pn.FlexBox(self.mc_button, self.wc_button, self.mc_cancel, sizing_mode="stretch_width"), self.mc_progress, self.mc_alert,
+            pn.FlexBox(self.mc_button, self.wc_button, self.mc_cancel, sizing_mode="stretch_width"),
+            self.mc_progress, self.mc_alert,
             self.mc_status, self.envelope, sizing_mode="stretch_width")
 
     def __panel__(self):

@@ -302,6 +302,7 @@ def test_sessions_independent():
 
 def test_smooth_reference_shapes_the_live_response():
     import numpy as np
+
     import rda_core as rda
     from rda_app.components import tuner_model as tm
     from rda_app.pages.tuner import TunerPage

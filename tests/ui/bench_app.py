@@ -20,12 +20,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from playwright.sync_api import sync_playwright  # noqa: E402
-
-import rda_core as rda  # noqa: E402
 from conftest import CHROMIUM, CHROMIUM_ARGS, WS_OPEN  # noqa: E402
+from playwright.sync_api import sync_playwright  # noqa: E402
 from serving import Server, free_port, quick_start_argv  # noqa: E402
 from waiting import settle  # noqa: E402
+
+import rda_core as rda  # noqa: E402
 
 WATCH_JS = """([name]) => { const s = Bokeh.documents[0].get_model_by_name(name);
   window.__data = null; window.__drawn = null;
@@ -90,7 +90,7 @@ def main():
                 for i in range(args.repeat):
                     value = start * (1.1 + 0.05 * i)
                     box.fill(f"{value:.4g}")
-                    _, r = timed(page, "rda-tuner-response", lambda: box.press("Enter"))
+                    _, r = timed(page, "rda-tuner-response", lambda b=box: b.press("Enter"))
                     settle(page)
                     drawn.append(r / 1e3)
                 rows.append((f"tuner {name}: gain typed -> plots drawn, median", statistics.median(drawn), "0.3 s"))

@@ -9,7 +9,6 @@ import pathlib
 import shutil
 
 import pytest
-
 from serving import ARTIFACTS, Server, free_port, quick_start_argv
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"

@@ -5,10 +5,10 @@ import io
 import time
 
 import pytest
-
-import rda_core as rda
 from serving import ARTIFACTS
 from waiting import settle
+
+import rda_core as rda
 
 pytestmark = pytest.mark.browser
 

@@ -3,11 +3,11 @@
 import time
 
 import pytest
-
-import rda_core as rda
 from test_browser import click, source_data, wait_run
 from test_vehicles_analysis_ui import choose_vehicle
 from waiting import settle
+
+import rda_core as rda
 
 pytestmark = pytest.mark.browser
 

@@ -18,10 +18,10 @@ A screenshot of every page at every size is saved in test-artifacts/layout/.
 import pathlib
 
 import pytest
-
-from rda_app.pages import PAGES
 from serving import ARTIFACTS
 from waiting import open_tab, settle
+
+from rda_app.pages import PAGES
 
 pytestmark = pytest.mark.browser
 

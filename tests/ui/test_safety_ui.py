@@ -11,10 +11,10 @@ import time
 
 import numpy as np
 import pytest
-
-import rda_core as rda
 from conftest import Checked
 from serving import ARTIFACTS
+
+import rda_core as rda
 
 pytestmark = pytest.mark.browser
 

@@ -9,11 +9,11 @@ test-artifacts/perf.txt, never asserted.
 import time
 
 import pytest
+from playwright.sync_api import expect
+from test_browser import click, fill, shot
+from waiting import settle
 
 import rda_core as rda
-from playwright.sync_api import expect
-from waiting import settle
-from test_browser import click, fill, shot
 
 pytestmark = pytest.mark.browser
 
@@ -62,7 +62,8 @@ def tuner(open_app):
     return page
 
 
-NEXT_FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => requestAnimationFrame(r))))"
+NEXT_FRAMES = ("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => "
+               "requestAnimationFrame(r))))")
 LISTEN_JS = """() => { const s = Bokeh.documents[0].get_model_by_name('rda-tuner-response');
   if (window.__listening) return; window.__listening = true;
   s.properties.data.change.connect(() => { if (window.__data !== null) return; window.__data = performance.now();

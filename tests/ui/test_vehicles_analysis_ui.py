@@ -3,10 +3,10 @@
 import time
 
 import pytest
+from test_browser import click, shot, wait_run
+from waiting import settle
 
 import rda_core as rda
-from waiting import settle
-from test_browser import click, shot, wait_run
 
 pytestmark = pytest.mark.browser
 
