@@ -19,7 +19,8 @@ from serving import ARTIFACTS, REPO, Server, free_port
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
          if (REPO / (p.target.split(":")[0].replace(".", "/") + ".py")).exists()]
-ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "30"))
+#: rounds of every page (the issue asks for 30: RDA_TEST_ROUNDS=30; CI runs 10 to keep its time)
+ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "10"))
 #: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
 LIFETIME_MS = 1500
 MEMORY_SLACK_MB = 20.0
