@@ -55,7 +55,7 @@ def test_registered_page():
     from rda_app.pages import PAGES, find
     assert find("tuner").title == "Controller tuner"
     slugs = [p.slug for p in PAGES]
-    assert slugs.index("tuner") == slugs.index("about") - 1
+    assert slugs.index("designer") < slugs.index("tuner") < slugs.index("about") == len(slugs) - 1
 
 
 def test_default_start_is_default_for():
@@ -264,13 +264,13 @@ def test_robustness_monte_carlo_and_worst_case(page):
 
 
 def test_monte_carlo_cancel_keeps_previous(page):
-    page.n_samples.value = 3000
+    page.n_samples.value = 10000   # several seconds of work: cancelled long before the end
     page.mc_seed.value = 1
 
     async def scenario():
         task = asyncio.ensure_future(page.run_monte_carlo())
         t0 = time.perf_counter()
-        while page._robust_job is None or page._robust_job.fraction <= 0.0:
+        while not page.robust_running:
             assert time.perf_counter() - t0 < 60
             await asyncio.sleep(0.05)
         page.cancel_robust()

@@ -1,5 +1,7 @@
 """Vehicle choice and upload: validation errors beside the upload, adapting inputs."""
 
+import math
+
 import numpy as np
 
 import rda_core as rda
@@ -79,7 +81,9 @@ def test_open_loop_editor_adapts_to_any_vehicle():
     editor = OpenLoopEditor(vehicle=glider)
     assert editor.input_names == ("ballast", "fin")
     assert "[kg]" in editor.rows[0].label.object and "-2 to 2" in editor.rows[0].label.object
-    assert (editor.rows[1].value.start, editor.rows[1].value.end) == (-0.3, 0.3)
+    # the fin (rad in the core) is entered in degrees, its limits converted
+    assert editor.rows[1].unit == "deg"
+    assert (editor.rows[1].value.start, editor.rows[1].value.end) == (math.degrees(-0.3), math.degrees(0.3))
     editor.vehicle = rda.vehicles.load("rrc_rov2")
     assert editor.input_names == ("c_T1", "c_T2", "c_T3", "c_T4")
 
@@ -89,7 +93,7 @@ def test_plots_adapt_to_any_vehicle():
     res = rda.simulate(glider, 5.0, inputs=[1.0, 0.1])
     data, units, groups = plot_data(res)
     titles = [g.title for g in groups]
-    assert titles == ["Position", "Linear velocity", "Commands"]
+    assert titles == ["Position", "Linear velocity", "Commands [kg]", "Commands [deg]"]  # one axis per unit
     assert units["fin"] == "deg"
     plant = rda.build_plant(glider)
     assert plot_groups(plant, plant_units(plant)) == groups
