@@ -80,6 +80,14 @@ class Samples:
     def __len__(self):
         return len(self.batch)
 
+    def subset(self, start, stop):
+        """Samples ``start .. stop - 1`` (the same parameter sets, no new draw)."""
+        b = self.batch
+        part = VehicleBatch(M=b.M[start:stop], D_lin=b.D_lin[start:stop], D_quad=b.D_quad[start:stop],
+                            W=b.W[start:stop], B=b.B[start:stop], r_G=b.r_G[start:stop], r_B=b.r_B[start:stop])
+        return Samples(batch=part, coriolis=self.coriolis[start:stop], coriolis_bound=self.coriolis_bound,
+                       vehicle=self.vehicle)
+
     def parameters(self, setpoint):
         """Rows (N, n_p) of the uncertain vehicle law's parameters for a constant ``setpoint`` (6,)."""
         n = len(self)
@@ -257,8 +265,9 @@ def default_step(vehicle, bounds: dict | None, actuators="default") -> float:
 def _mc_chunk(task):
     """One chunk of a Monte Carlo (module level: picklable for process pools and Dask)."""
     (vehicle, controller, t_final, eta_d, bounds, seed, per_matrix, start, stop, dt, n_points, specs, dofs,
-     keep) = task
-    samples = sample(vehicle, stop - start, bounds, seed, per_matrix, first=start)
+     keep, drawn) = task
+    # in this process the parent's draw is reused; a remote worker draws its own samples (the same ones)
+    samples = drawn if drawn is not None else sample(vehicle, stop - start, bounds, seed, per_matrix, first=start)
     br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points)
     metrics, passed = _judge(br.t, br.x, br.state_names, eta_d, dofs, br.saturation_time, specs, t_final)
     idx = [br.state_names.index(d) for d in dofs]
@@ -316,8 +325,8 @@ def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 10
     executor : None, concurrent.futures.Executor or dask.distributed.Client
         Where the chunks run (:mod:`rda_core.executors`); None: in this process.
     chunk_size : int, optional
-        Samples per chunk; default one chunk in this process, about four per
-        worker otherwise.
+        Samples per chunk; default 500 in this process (progress and cancel
+        between chunks), about four chunks per worker otherwise.
     store : str or Path, optional
         Directory to stream every finished chunk to (Parquet) and to resume from;
         the result then holds the judged DOFs' trajectories only
@@ -339,13 +348,13 @@ def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 10
         seed = int(np.random.SeedSequence().entropy % 2**63)
     samples = sample(vehicle, n, bounds, seed, per_matrix)          # validates everything, once
     dt = default_step(vehicle, bounds) if dt is None else A.real("dt", dt, low=0.0, low_open=True, unit="s")
-    if chunk_size is None:
-        chunk_size = n if executor is None else E.default_chunk_size(n, executor)
+    if chunk_size is None:   # in this process: chunks of 500 so that progress and cancel are honoured
+        chunk_size = min(n, 500) if executor is None else E.default_chunk_size(n, executor)
     spans = E.chunks(n, chunk_size)
     keep = store is None
     bnd = dict(DEFAULT_BOUNDS if bounds is None else bounds)
-    tasks = [(vehicle, controller, float(t_final), eta_d, bnd, seed, per_matrix, a, b, dt, n_points, specs, dofs, keep)
-             for a, b in spans]
+    tasks = [(vehicle, controller, float(t_final), eta_d, bnd, seed, per_matrix, a, b, dt, n_points, specs, dofs, keep,
+              samples.subset(a, b) if executor is None else None) for a, b in spans]
     st = None
     if store is not None:
         manifest = {"kind": "monte_carlo", "vehicle": getattr(vehicle, "name", ""),
