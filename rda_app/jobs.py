@@ -378,11 +378,11 @@ def check_request(args):
     """Refuse up front what the core would refuse: every argument with a ``t_final`` is checked
     against rda_core's accepted range (``rda_core.simulation.MIN_T_FINAL`` .. ``MAX_T_FINAL``)."""
     from rda_core import arguments
-    from rda_core.simulation import MAX_T_FINAL, MIN_T_FINAL
+    low, high = rda.simulation.MIN_T_FINAL, rda.simulation.MAX_T_FINAL
     for arg in args:
         t_final = getattr(arg, "t_final", None)
         if t_final is not None and not isinstance(arg, type):
-            arguments.real("t_final", t_final, low=MIN_T_FINAL, high=MAX_T_FINAL, unit="s")
+            arguments.real("t_final", t_final, low=low, high=high, unit="s")
 
 
 _IDS = itertools.count(1)
