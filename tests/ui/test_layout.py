@@ -47,9 +47,8 @@ def full_screenshot(page, path):
     page.set_viewport_size(size)
 
 
-#: known problems on pages owned elsewhere (reported, not hidden: the test still runs and shows them)
-KNOWN = {("thrusters", 1280): "Thrusters page (being written by its developer): its row is 1100 px in a "
-                              "950 px main area at 1280x800"}
+#: known problems on pages owned elsewhere, (slug, width) -> reason (reported, not hidden: the test still runs)
+KNOWN = {}
 
 
 def _cases():
