@@ -25,8 +25,8 @@ def _blocks():
 
 
 #: sections whose blocks are still being written by their owners (reported; the test runs and shows them)
-PENDING = {"Pipeline tracking, units and the scope": "uses names it does not define (rda, rov, s, points, "
-                                                     "res_a, run_b.csv); for the guidance section's owner"}
+#: README sections whose blocks cannot run yet, with the reason (none now)
+PENDING = {}
 
 
 def _cases():
