@@ -639,8 +639,10 @@ def _thrusters(data):
     if dofs is None:
         rank = np.linalg.matrix_rank(T)
         if rank < 6:
+            hint = independent_dofs(T)
             raise VehicleFileError("thrusters.actuated_dofs",
-                                   f"T has rank {rank} < 6: list the {rank} body DOFs the thrusters control")
+                                   f"T has rank {rank} < 6: list the {rank} body DOFs the thrusters control, "
+                                   f"e.g. actuated_dofs = {hint!r} (independent rows of T, in the order u..r)")
         dofs = list(DOF_NAMES)
     if not (isinstance(dofs, (list, tuple)) and dofs and all(isinstance(d, str) and d in DOF_NAMES for d in dofs)):
         raise VehicleFileError("thrusters.actuated_dofs", f"must be a non-empty list drawn from {DOF_NAMES}")
@@ -649,8 +651,19 @@ def _thrusters(data):
     idx = [DOF_NAMES.index(d) for d in dofs]
     if np.linalg.matrix_rank(T[idx, :]) < len(idx):
         raise VehicleFileError("thrusters.actuated_dofs",
-                               f"T cannot produce independent forces in {dofs} (rank of those rows < {len(idx)})")
+                               f"T cannot produce independent forces in {dofs} (rank of those rows < {len(idx)}); "
+                               f"DOFs it can control independently: {independent_dofs(T)!r}")
     return T, tuple(names), f_min, f_max, tc, gain, tuple(dofs)
+
+
+def independent_dofs(T):
+    """The body DOFs (in the order u..r) whose rows of T are linearly independent, taken greedily."""
+    chosen = []
+    for i, name in enumerate(DOF_NAMES):
+        rows = [DOF_NAMES.index(d) for d in chosen] + [i]
+        if np.linalg.matrix_rank(np.asarray(T, dtype=float)[rows, :]) == len(rows):
+            chosen.append(name)
+    return chosen
 
 
 def parse(data, source="<dict>"):

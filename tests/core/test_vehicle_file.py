@@ -104,8 +104,10 @@ def test_thruster_geometry_form_builds_T():
     assert veh.T[:, 1].tolist() == [0.0, 1.0, 0.0, -0.3, 0.0, 0.0]
     assert veh.actuated_dofs == ("u", "v")
     del data["thrusters"]["actuated_dofs"]
-    with pytest.raises(rda.VehicleFileError, match="thrusters.actuated_dofs: T has rank 2 < 6"):
+    with pytest.raises(rda.VehicleFileError, match="thrusters.actuated_dofs: T has rank 2 < 6") as err:
         rda.vehicles.loads(tomli_w.dumps(data))
+    # the message says which DOFs to list: the independent rows of T (u from T1, v from T2)
+    assert "actuated_dofs = ['u', 'v']" in str(err.value)
     data["thrusters"]["actuated_dofs"] = ["u", "v"]
     data["thrusters"]["direction"][1] = [0.0, 0.0, 0.0]
     with pytest.raises(rda.VehicleFileError, match="thrusters.direction: thruster 2 has a zero direction"):
