@@ -101,26 +101,26 @@ class IdentificationPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.picker = VehiclePicker()
-        self.input = pn.widgets.Select(name="Input")
-        self.output = pn.widgets.Select(name="Output")
-        self.w_min = pn.widgets.FloatInput(name="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01,
+        self.input = pn.widgets.Select(label="Input")
+        self.output = pn.widgets.Select(label="Output")
+        self.w_min = pn.widgets.FloatInput(label="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01,
                                        css_classes=["rda-ident-wmin"])
-        self.w_max = pn.widgets.FloatInput(name="Highest frequency [rad/s]", value=10.0, start=1e-4, step=1.0,
+        self.w_max = pn.widgets.FloatInput(label="Highest frequency [rad/s]", value=10.0, start=1e-4, step=1.0,
                                        css_classes=["rda-ident-wmax"])
-        self.n_w = pn.widgets.IntInput(name="Frequencies", value=20, start=1, end=200,
+        self.n_w = pn.widgets.IntInput(label="Frequencies", value=20, start=1, end=200,
                                        css_classes=["rda-ident-nw"])
-        self.amplitude = pn.widgets.FloatInput(name="Amplitude (input unit)", value=5.0, start=0.0, step=1.0,
+        self.amplitude = pn.widgets.FloatInput(label="Amplitude (input unit)", value=5.0, start=0.0, step=1.0,
                                        css_classes=["rda-ident-amplitude"])
-        self.settle = pn.widgets.IntInput(name="Settling cycles", value=5, start=0, end=1000,
+        self.settle = pn.widgets.IntInput(label="Settling cycles", value=5, start=0, end=1000,
                                        css_classes=["rda-ident-settle"])
-        self.cycles = pn.widgets.IntInput(name="Measured cycles", value=10, start=1, end=1000,
+        self.cycles = pn.widgets.IntInput(label="Measured cycles", value=10, start=1, end=1000,
                                        css_classes=["rda-ident-cycles"])
-        self.noise = pn.widgets.FloatInput(name="Output noise (std, output unit)", value=0.0, start=0.0, step=1e-3,
+        self.noise = pn.widgets.FloatInput(label="Output noise (std, output unit)", value=0.0, start=0.0, step=1e-3,
                                        css_classes=["rda-ident-noise"])
-        self.seed = pn.widgets.IntInput(name="Seed", value=0, start=0,
+        self.seed = pn.widgets.IntInput(label="Seed", value=0, start=0,
                                        css_classes=["rda-ident-seed"])
-        self.run_button = pn.widgets.Button(name="Run sweep", button_type="primary", css_classes=["rda-ident-run"])
-        self.cancel_button = pn.widgets.Button(name="Cancel", button_type="warning", disabled=True,
+        self.run_button = pn.widgets.Button(label="Run sweep", color="primary", css_classes=["rda-ident-run"])
+        self.cancel_button = pn.widgets.Button(label="Cancel", color="warning", disabled=True,
                                                css_classes=["rda-cancel"])
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=18)
         self.alert = Message(css_classes=["rda-ident-error"])
@@ -156,16 +156,16 @@ class IdentificationPage(pn.viewable.Viewer):
         def need(widget, lo=None, hi=None, above=None):
             v = widget.value
             if v is None or (isinstance(v, float) and not np.isfinite(v)):
-                raise InputError(f"{widget.name}: give a value")
+                raise InputError(f"{widget.label}: give a value")
             if above is not None and not v > above:
-                raise InputError(f"{widget.name}: must be > {above:g}, got {v:g}")
+                raise InputError(f"{widget.label}: must be > {above:g}, got {v:g}")
             if lo is not None and v < lo or hi is not None and v > hi:
-                raise InputError(f"{widget.name}: must be between {lo:g} and {hi:g}, got {v:g}")
+                raise InputError(f"{widget.label}: must be between {lo:g} and {hi:g}, got {v:g}")
             return v
         need(self.w_min, above=0.0)
         need(self.w_max, above=0.0)
         if not self.w_min.value < self.w_max.value:
-            raise InputError(f"{self.w_min.name}: must be below the highest frequency ({self.w_max.value:g} "
+            raise InputError(f"{self.w_min.label}: must be below the highest frequency ({self.w_max.value:g} "
                              f"rad/s), got {self.w_min.value:g}")
         need(self.n_w, 1, 200)
         need(self.amplitude, above=0.0)
