@@ -100,6 +100,7 @@ LIMITS = {
     "robustness": 900.0,      # Controller tuner: Monte Carlo or worst case
     "response": 60.0,         # Controller tuner: the live response of the sliders
     "vehicle_file": 20.0,     # checking an uploaded vehicle file
+    "pipeline": 600.0,        # Pipeline page: one guided rda.simulate
 }
 #: limit of a kind not in LIMITS [s]
 DEFAULT_LIMIT = 600.0

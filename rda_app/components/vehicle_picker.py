@@ -126,7 +126,7 @@ class VehiclePicker(pn.viewable.Viewer):
         try:
             size = self._check_size(text, filename)
             await run_locked(self._begin_check, filename, size)
-            parts = await jobs.Job().run(jobs.check_vehicle_file, (text, filename), timeout=CHECK_TIMEOUT)
+            parts = await jobs.Job("vehicle_file").run(jobs.check_vehicle_file, (text, filename), timeout=CHECK_TIMEOUT)
             vehicle = parts[0] if parts and parts[0] is not None else \
                 await asyncio.to_thread(rda.vehicles.loads, text, source=filename)
         except Exception as exc:  # noqa: BLE001 - every failure becomes a message

@@ -161,7 +161,7 @@ class SimulatePage(pn.viewable.Viewer):
         except Exception as exc:  # noqa: BLE001
             await run_locked(self._fail, describe("Settings", exc))
             return
-        self._job = job = jobs.Job()
+        self._job = job = jobs.Job("simulation")
         await run_locked(self._set_running, True)
         try:
             await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress)

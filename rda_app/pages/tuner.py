@@ -399,7 +399,7 @@ class TunerPage(pn.viewable.Viewer):
             self._fail(describe("Auto-tune", exc))
             return
         paper = tm.is_paper_pid(spec.controller, spec.gains)
-        self._tune_job = job = jobs.Job()
+        self._tune_job = job = jobs.Job("tune")
         self._set_tuning(True)
         try:
             parts = await job.run(tm.tune_job, (spec,), on_progress=self._on_tune_progress)
@@ -509,7 +509,7 @@ class TunerPage(pn.viewable.Viewer):
         except Exception as exc:  # noqa: BLE001
             self._robust_fail(describe(what, exc))
             return None
-        self._robust_job = job = jobs.Job()
+        self._robust_job = job = jobs.Job("robustness")
         self._set_robust(True, what)
         try:
             parts = await job.run(target, (spec,), on_progress=self._on_mc_progress)
