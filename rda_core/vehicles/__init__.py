@@ -46,8 +46,20 @@ def available():
 
 
 def titles():
-    """Display names of the built-in vehicles: ``{name: title}`` in :func:`available` order."""
-    return {name: getattr(load(name), "name", name) for name in available()}
+    """Display names of the built-in vehicles: ``{name: title}`` in :func:`available` order.
+
+    Read from the files and the classes, without building the vehicles (building NPS AUV II
+    solves its trim, which loads the compiled kernels).
+    """
+    out = {}
+    for name in available():
+        if name in _PYTHON_VEHICLES:
+            module, factory = _PYTHON_VEHICLES[name].split(":")
+            out[name] = getattr(getattr(importlib.import_module(module), factory), "name", name)
+        else:
+            out[name] = str(tomllib.loads((_data_dir() / f"{name}.toml").read_text(encoding="utf-8"))
+                            .get("name", name))
+    return out
 
 
 def _size_text(n):

@@ -78,7 +78,6 @@ import math
 from types import MappingProxyType
 
 import numpy as np
-from scipy.optimize import brentq
 
 from rda_core.environment import Current
 from rda_core.errors import ConfigurationError
@@ -402,6 +401,7 @@ class NPSAUV:
         if not udot(0.0) < 0.0 < udot(self.rpm_limit):
             raise ConfigurationError(f"no propeller speed within +-{self.rpm_limit:g} rpm holds {speed:g} m/s "
                              f"(the limit gives {self.rpm_limit * RPM_TO_RAD_S * 0.012:.4g} m/s)")
+        from scipy.optimize import brentq  # deferred: scipy.optimize costs ~0.3 s to import
         return brentq(udot, 0.0, self.rpm_limit, xtol=1e-10, rtol=1e-14)
 
 
