@@ -10,6 +10,29 @@ PAPER = {"t_final": 100.0, "setpoint": [0.5, 0.0, 1.0, 0.0, 0.0, 0.0], "method":
          "rtol": 1e-3}
 
 
+_ASYNCIO_RUN = asyncio.run
+
+
+def _run_anywhere(coro, **kwargs):
+    """``asyncio.run``, also when an event loop already runs in this thread.
+
+    Playwright's sync API (the browser tests, in the same pytest session) leaves its loop
+    running in the main thread; the coroutine then runs on a fresh loop in a helper thread.
+    """
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        return _ASYNCIO_RUN(coro, **kwargs)
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(_ASYNCIO_RUN, coro, **kwargs).result()
+
+
+@pytest.fixture(autouse=True)
+def _asyncio_run_anywhere(monkeypatch):
+    monkeypatch.setattr(asyncio, "run", _run_anywhere)
+
+
 @pytest.fixture(scope="session")
 def paper_result():
     """``rda.simulate`` of the paper example, called directly."""

@@ -279,6 +279,9 @@ root="$1"; shift
 mount --rbind / "$root"
 mount -o remount,bind,ro "$root"
 mount -t tmpfs -o size=1g,mode=1777 tmpfs "$root/tmp"
+case "$1" in /tmp/*)   # a checkout under /tmp (a CI clone) would be hidden by the tmpfs: mount it back, read-only
+  mkdir -p "$root$1"; mount --bind "$1" "$root$1"; mount -o remount,bind,ro "$root$1";;
+esac
 exec chroot "$root" /bin/sh -c '
   cd "$0"
   if touch .rda-read-only-probe 2>/dev/null; then echo "the root is writable"; exit 3; fi
