@@ -18,8 +18,14 @@ import importlib
 
 from rda_core import control, kinematics, thrusters, vehicles
 from rda_core.environment import Current
-from rda_core.errors import (ConfigurationError, RDAError, SimulationCancelled, SimulationError,
-                             SingularityError, VehicleFileError)
+from rda_core.errors import (
+    ConfigurationError,
+    RDAError,
+    SimulationCancelled,
+    SimulationError,
+    SingularityError,
+    VehicleFileError,
+)
 from rda_core.model import Plant
 from rda_core.simulation import DEFAULT_METHOD, METHODS, SimulationResult, build_plant, simulate
 

@@ -143,7 +143,7 @@ def build_pipe(spec):
     raise InputError(f"Pipe: unknown kind {spec.kind!r}; choose one of {', '.join(KINDS.values())}")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _library_vehicle(name):
     return rda.vehicles.load(name)
 
