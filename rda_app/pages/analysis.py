@@ -8,6 +8,7 @@ an ``"analysis"`` job in a worker process (:mod:`rda_app.jobs`, through
 """
 
 import dataclasses
+import html
 import io
 import time
 
@@ -158,9 +159,9 @@ class AnalysisPage(pn.viewable.Viewer):
         self.runs += 1
         sys = dash.sys
         units = dash.input_units or ("",) * sys.ninputs
-        inputs = ", ".join(f"{n} [{u}]" if u else n for n, u in zip(sys.input_labels, units))
+        inputs = html.escape(", ".join(f"{n} [{u}]" if u else n for n, u in zip(sys.input_labels, units)))
         self.status.object = (f'<span class="rda-analysis-summary" data-runs="{self.runs}">{sys.nstates} states, '
-                              f'inputs {inputs}; outputs {", ".join(sys.output_labels)}; '
+                              f'inputs {inputs}; outputs {html.escape(", ".join(sys.output_labels))}; '
                               f'computed in {seconds * 1e3:.0f} ms.</span>')
         notes = ap.notes_html(dash)
         modes = pn.Column(
@@ -207,7 +208,8 @@ class AnalysisPage(pn.viewable.Viewer):
     def report_html(self):
         """A self-contained HTML report (Bokeh and its JavaScript inlined)."""
         d = self.dashboard
-        parts = [Div(text=f"<h1>RDA analysis: {getattr(self.picker.vehicle, 'name', '')}</h1>"
+        title = html.escape(str(getattr(self.picker.vehicle, "name", "")))     # user text is data, never markup
+        parts = [Div(text=f"<h1>RDA analysis: {title}</h1>"
                           f"<p>{self.status.object}</p>{ap.notes_html(d)}<p>{ap.condition_html(d)}</p>")]
         for key, fig in (("pzmap", ap.pole_zero_figure(d)), ("sv", ap.singular_value_figure(d)),
                          ("cond", ap.condition_figure(d)), ("gershgorin", _grid(ap.gershgorin_figures(d))),
