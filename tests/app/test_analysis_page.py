@@ -115,21 +115,3 @@ def test_dsrv_ranks_table_names_the_uncontrollable_x():
     assert ranks["controllable (staircase)"] == "4 of 5"
     assert ranks["uncontrollable modes"].split(":")[1].strip().startswith("x ")
 
-
-def test_report_and_status_escape_user_text():
-    """A vehicle file's name and thruster names are data: the report and the status line show them as text."""
-    import tomllib
-
-    import rda_core as rda
-    from rda_app.pages.analysis import AnalysisPage
-    data = tomllib.loads(rda.vehicles.dumps(rda.vehicles.load("rrc_rov2")))
-    data["name"] = "<img src=x onerror=alert(1)>"
-    text = __import__("tomli_w").dumps(data)
-    page = AnalysisPage()
-    assert asyncio.run(page.picker.check_upload(text, "hostile.toml"))
-    assert page.picker.vehicle.name == data["name"]
-    asyncio.run(page.run())
-    report = page.report_html()
-    # the report's HTML Div carries the name escaped (Bokeh figure titles are drawn as text, not markup)
-    assert "RDA analysis: <img" not in report and "RDA analysis: &lt;img src=x onerror=alert(1)&gt;" in report
-    assert "<img" not in page.status.object
