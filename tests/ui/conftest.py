@@ -9,7 +9,7 @@ import pathlib
 import shutil
 
 import pytest
-from serving import ARTIFACTS, Server, free_port, quick_start_argv
+from serving import ARTIFACTS, Server, free_port, quick_start_argv, server_tracebacks
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -132,7 +132,7 @@ def pytest_sessionfinish(session, exitstatus):
     log = ARTIFACTS / "panel-serve.log"
     if not log.exists() or log.stat().st_mtime < getattr(session, "rda_started", 0):
         return
-    text = log.read_text(encoding="utf-8", errors="replace")
-    if "Traceback" in text and exitstatus == 0:
-        print("\nServer-side traceback in test-artifacts/panel-serve.log:\n" + text[text.index("Traceback"):][:3000])
+    problems = server_tracebacks(log.read_text(encoding="utf-8", errors="replace"))
+    if problems and exitstatus == 0:
+        print("\nServer-side traceback in test-artifacts/panel-serve.log:\n" + problems[0][:3000])
         session.exitstatus = 1

@@ -103,3 +103,30 @@ class Server:
         except (ProcessLookupError, PermissionError):
             pass
         self._log.close()
+
+
+#: exceptions that only mean "the browser went away while the server wrote to it": a tab closed mid-update.
+#: Tornado logs them as "Task exception was never retrieved"; they are not server bugs.
+CLIENT_GONE = ("tornado.websocket.WebSocketClosedError", "tornado.iostream.StreamClosedError")
+
+
+def server_tracebacks(text):
+    """The tracebacks in a server log whose final exception is not a client disconnect.
+
+    A traceback runs from its ``Traceback (most recent call last):`` line to the first line that is not
+    indented (the exception).  Each block of a chained traceback is judged on its own, so a real error that a
+    disconnect followed is still reported.
+    """
+    problems, block = [], []
+    for line in text.splitlines():
+        if line.startswith("Traceback (most recent call last)"):
+            block.append(line)
+        elif block and (line.startswith(" ") or not line.strip() or line.startswith("During handling")
+                        or line.startswith("The above exception")):
+            block.append(line)
+        elif block:
+            block.append(line)
+            if not line.startswith(CLIENT_GONE):
+                problems.append("\n".join(block))
+            block = []
+    return problems
