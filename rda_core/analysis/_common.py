@@ -2,6 +2,7 @@
 
 import control as ct
 import numpy as np
+from scipy.linalg import qr
 
 from rda_core import arguments as Arg
 from rda_core.errors import ConfigurationError, SingularFrequencyError
@@ -130,3 +131,16 @@ def dominant_states(vector, names, share=0.1):
     if not mag.any():
         return ()
     return tuple(n for n, m in zip(names, mag / mag.max()) if m >= share)
+
+
+def sparse_basis(Q):
+    """A basis of span(Q) with one unit pivot per vector (reduced echelon form), for readable names.
+
+    The pivots are the rows a column-pivoted QR of ``Q.T`` picks first, so each basis vector has a 1 on its own
+    name and 0 on the other pivots' names.
+    """
+    if Q.shape[1] == 0:
+        return Q
+    _, _, piv = qr(Q.T, pivoting=True, mode="economic")
+    P = piv[:Q.shape[1]]
+    return np.linalg.solve(Q[P].T, Q.T).T

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.linalg import null_space, orth
 
 from rda_core import arguments as Arg
-from rda_core.analysis._common import as_statespace, evaluate
+from rda_core.analysis._common import as_statespace, evaluate, sparse_basis
 
 #: Relative singular-value threshold of the normal rank (equilibrated G).
 RANK_TOL = 1e-9
@@ -166,8 +166,8 @@ def normal_rank(system, tol=RANK_TOL):
     Nout = null_space(Sr.conj().T, rcond=tol) if ny else np.zeros((0, 0))
     in_null = _real_basis(Nin / cn[:, None]) if Nin.size else np.zeros((nu, 0))
     out_null = _real_basis(Nout * rn[:, None]) if Nout.size else np.zeros((ny, 0))
-    in_deps = [_describe(v, list(sys.input_labels), "input") for v in _sparse(in_null).T]
-    out_deps = [_describe(w, list(sys.output_labels), "output") for w in _sparse(out_null).T]
+    in_deps = [_describe(v, list(sys.input_labels), "input") for v in sparse_basis(in_null).T]
+    out_deps = [_describe(w, list(sys.output_labels), "output") for w in sparse_basis(out_null).T]
     in_basis = null_space(in_null.T) if in_null.shape[1] else np.eye(nu)
     out_basis = null_space(out_null.T) if out_null.shape[1] else np.eye(ny)
     full = rank == min(ny, nu)
@@ -180,16 +180,6 @@ def normal_rank(system, tol=RANK_TOL):
     return NormalRank(rank=rank, n_inputs=nu, n_outputs=ny, full=full, input_dependencies=in_deps,
                       output_dependencies=out_deps, frequency_dependent=freq_dep, input_basis=in_basis,
                       output_basis=out_basis, tol=tol, explanation=explanation)
-
-
-def _sparse(N):
-    """Readable basis of span(N): one unit pivot per vector (reduced echelon form)."""
-    if N.shape[1] == 0:
-        return N
-    from scipy.linalg import qr
-    _, _, piv = qr(N.T, pivoting=True, mode="economic")
-    P = piv[:N.shape[1]]
-    return np.linalg.solve(N[P].T, N.T).T
 
 
 def reduced_system(system, nrank):

@@ -44,10 +44,10 @@ from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
-from scipy.linalg import qr, schur, solve_continuous_lyapunov, solve_sylvester, svdvals
+from scipy.linalg import schur, solve_continuous_lyapunov, solve_sylvester, svdvals
 
 from rda_core import arguments as Arg
-from rda_core.analysis._common import as_statespace, dominant_states
+from rda_core.analysis._common import as_statespace, dominant_states, sparse_basis
 from rda_core.analysis.modes import MARGINAL_TOL
 
 #: Relative rank tolerance of the staircase (AB01ND's TOL) on the balanced model.  Every
@@ -214,15 +214,6 @@ def _combination(vec, names, share=0.1, max_terms=8):
     return " ".join(terms)
 
 
-def _sparse_basis(Q):
-    """A basis of span(Q) with one unit pivot per vector (reduced echelon form), for readable names."""
-    if Q.shape[1] == 0:
-        return Q
-    _, _, piv = qr(Q.T, pivoting=True, mode="economic")
-    P = piv[:Q.shape[1]]
-    return np.linalg.solve(Q[P].T, Q.T).T
-
-
 def _selector(lam, tol):
     """Real-Schur ``sort`` callable selecting lam and its conjugate (scipy passes the real and
     imaginary parts as two arguments to a real Schur form's callable)."""
@@ -259,7 +250,7 @@ def _lost_modes(Ab, Mb, nc, Z, Ac, names, to_model, kind, tol):
         algebraic = int(k)  # states lost: copies of lambda, and of its conjugate for a complex pair
         geometric = int(min(algebraic, max(1, np.sum(s < tol))))
         # a complex pair is named by the real basis of its (2-dimensional per copy) subspace
-        sb = _sparse_basis(basis)
+        sb = sparse_basis(basis)
         vecs = [sb[:, j] for j in range(sb.shape[1])]
         norms = np.linalg.norm(basis, axis=1)
         out.append(LostMode(eigenvalue=lam, algebraic=algebraic, geometric=geometric,

@@ -43,6 +43,7 @@ from types import MappingProxyType
 import numpy as np
 
 from rda_core.errors import ConfigurationError
+from rda_core.vehicles._immutable import Immutable
 
 #: DSRV coefficients (Healey 1992; MSS DSRV.m)
 COEFFICIENTS = MappingProxyType({
@@ -54,7 +55,7 @@ COEFFICIENTS = MappingProxyType({
 _NO_OUTPUT = np.zeros(0)
 
 
-class DSRV:
+class DSRV(Immutable):
     """The DSRV diving model: 5 states (6 with the stern-plane lag), 1 input.
 
     Parameters
@@ -118,11 +119,6 @@ class DSRV:
         self.default_atol = (1e-6,) * len(self.state_names)
         self._p = {}
         self._frozen = True
-
-    def __setattr__(self, key, value):
-        if getattr(self, "_frozen", False):
-            raise AttributeError(f"{type(self).__name__} is immutable; build a new vehicle instead")
-        object.__setattr__(self, key, value)
 
     def __repr__(self):
         lag = "ideal stern plane" if self.time_constant is None else f"stern-plane lag {self.time_constant:g} s"

@@ -17,6 +17,7 @@ from rda_core.environment import Current
 from rda_core.errors import ConfigurationError
 from rda_core.kinematics import COS_THETA_MIN
 from rda_core.names import DOF_NAMES, STATE_NAMES, STATE_UNITS, TAU_NAMES, TAU_UNITS
+from rda_core.vehicles._immutable import Immutable
 from rda_core.vehicles.schema import rigid_body_mass_matrix
 
 
@@ -46,7 +47,7 @@ def coriolis_matrix(M, nu):
     return np.column_stack([times(M, nu, e) for e in np.eye(6)])
 
 
-class MatrixVehicle:
+class MatrixVehicle(Immutable):
     """A 6-DOF vehicle described by constant matrices (Fossen's model).
 
     Build one with :func:`rda_core.vehicles.load`.  Instances are immutable:
@@ -97,9 +98,6 @@ class MatrixVehicle:
         set_(self, "actuated_dofs", p.actuated_dofs)
         set_(self, "_parameters", {})
         set_(self, "_frozen", True)
-
-    def __setattr__(self, key, value):
-        raise AttributeError(f"{type(self).__name__} is immutable; build a new vehicle instead")
 
     def __repr__(self):
         return f"<MatrixVehicle {self.name!r}: {self.n_thrusters} thrusters, actuated {'/'.join(self.actuated_dofs)}>"

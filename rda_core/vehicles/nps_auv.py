@@ -84,6 +84,7 @@ from rda_core.errors import ConfigurationError
 from rda_core.names import STATE_NAMES as _NU_ETA_NAMES
 from rda_core.names import STATE_UNITS as _NU_ETA_UNITS
 from rda_core.names import TAU_NAMES, TAU_UNITS
+from rda_core.vehicles._immutable import Immutable
 from rda_core.vehicles.schema import rigid_body_mass_matrix
 
 STATE_NAMES = _NU_ETA_NAMES + ("delta_r", "delta_s", "delta_bp", "delta_bs", "n")
@@ -126,7 +127,7 @@ COEFFICIENTS = MappingProxyType({k: v * 1e-3 for k, v in {
 }.items()})
 
 
-class NPSAUV:
+class NPSAUV(Immutable):
     """The NPS AUV II (Healey & Lienard 1993), 17 states, 5 commands.
 
     Parameters
@@ -244,11 +245,6 @@ class NPSAUV:
         self._params = {}
         self.trim_rpm = self.trim_propeller_rpm(self.cruise_speed)
         self._frozen = True
-
-    def __setattr__(self, key, value):
-        if getattr(self, "_frozen", False):
-            raise AttributeError(f"{type(self).__name__} is immutable; build a new vehicle instead")
-        object.__setattr__(self, key, value)
 
     def __repr__(self):
         return f"<NPSAUV: 17 states, cruise {self.cruise_speed:g} m/s at {self.trim_rpm:.1f} rpm>"
