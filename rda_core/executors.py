@@ -188,12 +188,18 @@ def load_store(path) -> tuple[dict, dict[str, np.ndarray]]:
     return manifest, rows
 
 
+def worker_count(executor):
+    """How many chunks ``executor`` runs at once (its workers; 2 when it does not say)."""
+    if hasattr(executor, "scheduler_info"):     # dask.distributed.Client: its workers' threads
+        workers = executor.scheduler_info().get("workers", {})
+        return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+    return getattr(executor, "_max_workers", None) or 2
+
+
 def default_chunk_size(n, executor):
     """About 4 chunks per worker of the executor (at least 50 samples, at most 2,000 per chunk)."""
-    workers = getattr(executor, "_max_workers", None) or 2
-    if hasattr(executor, "scheduler_info"):
-        workers = max(1, len(executor.scheduler_info().get("workers", {})))
+    workers = worker_count(executor)
     return int(min(2000, max(50, math.ceil(n / (4 * workers)))))
 
 
-__all__ = ["as_executor", "chunks", "run_chunks", "Store", "load_store", "default_chunk_size"]
+__all__ = ["as_executor", "worker_count", "chunks", "run_chunks", "Store", "load_store", "default_chunk_size"]

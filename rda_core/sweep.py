@@ -78,6 +78,50 @@ def _vehicle_row(vehicle, scale, current):
     return np.concatenate([p, np.zeros(14)])          # a = b = 0, s = 0, eta_d unused
 
 
+def _scale_axes(scales):
+    """``scales`` (group -> factors) checked: unknown groups and factors outside (0, 10] are refused."""
+    scales = dict(scales or {})
+    unknown = [k for k in scales if k not in SCALES]
+    if unknown:
+        raise ConfigurationError(f"scales: unknown group {unknown[0]!r}; choose from {', '.join(SCALES)}")
+    axes = {k: [A.real(f"scales[{k!r}]", v, low=0.0, low_open=True, high=10.0) for v in vals]
+            for k, vals in scales.items()}
+    return axes
+
+
+def scaled_vehicle(vehicle, scale, current=None):
+    """The vehicle with one grid point's scalings (``{group: factor}``, :data:`SCALES`) as a vehicle block.
+
+    Its law is the uncertain matrix vehicle's with no unmodelled force; its matrices
+    (``M``, ``D_lin``, ``D_quad``, ``r_B``) are the scaled ones, which a model-based
+    controller bound to it designs on.
+    """
+    from rda_core.batch_simulation import UncertainVehicle
+    fm, fa, fd = scale.get("mass", 1.0), scale.get("added_mass", 1.0), scale.get("damping", 1.0)
+    r_G = np.asarray(vehicle.r_G, dtype=float)
+    mats = {"M": np.asarray(vehicle.M_RB) * fm + np.asarray(vehicle.M_A) * fm * fa,
+            "D_lin": np.asarray(vehicle.D_lin) * fd, "D_quad": np.asarray(vehicle.D_quad) * fd,
+            "W": float(vehicle.W), "B": float(vehicle.B), "r_G": r_G,
+            "r_B": r_G + (np.asarray(vehicle.r_B, dtype=float) - r_G) * scale.get("restoring", 1.0)}
+    label = ", ".join(f"{k} x{v:g}" for k, v in scale.items()) or "nominal"
+    return UncertainVehicle(vehicle, _vehicle_row(vehicle, scale, current), label, mats)
+
+
+def scaled_vehicles(vehicle, scales):
+    """Every combination of ``scales`` (group -> list of factors [-]) as a vehicle (:func:`scaled_vehicle`).
+
+    A grid of models for robust tuning: ``rda.tuning.tune(..., models=scaled_vehicles(rov,
+    {"mass": [0.8, 1.2], "damping": [0.7, 1.3]}))``.
+    """
+    from rda_core.control import _base as B
+    B.require_matrix_vehicle(vehicle, "rda.sweep.scaled_vehicles")
+    axes = _scale_axes(scales)
+    n = int(np.prod([len(v) for v in axes.values()]))
+    if n > MAX_POINTS:
+        raise ConfigurationError(f"scales: {n:,} combinations, more than {MAX_POINTS:,}; split them")
+    return [scaled_vehicle(vehicle, dict(zip(axes, combo))) for combo in itertools.product(*axes.values())]
+
+
 def _grid_chunk(task):
     """Rows ``start:stop`` of a grid (module level: picklable for process pools and Dask)."""
     from rda_core.batch_simulation import UncertainVehicle, integrate_rows
@@ -139,12 +183,7 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
     from rda_core.control import _base as B
     from rda_core.robustness import default_step
     B.require_matrix_vehicle(vehicle, "rda.sweep.grid")
-    scales = dict(scales or {})
-    unknown = [k for k in scales if k not in SCALES]
-    if unknown:
-        raise ConfigurationError(f"scales: unknown group {unknown[0]!r}; choose from {', '.join(SCALES)}")
-    axes = {k: [A.real(f"scales[{k!r}]", v, low=0.0, low_open=True, high=10.0) for v in vals]
-            for k, vals in scales.items()}
+    axes = _scale_axes(scales)
     ctrls = list(controllers) if controllers is not None else [controller]
     if not ctrls:
         raise ConfigurationError("controllers must hold at least one controller")
@@ -182,4 +221,4 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
                       metrics=metrics, saturation_time=np.concatenate([p["sat"] for p in parts]))
 
 
-__all__ = ["grid", "GridResult", "SCALES"]
+__all__ = ["grid", "GridResult", "SCALES", "scaled_vehicle", "scaled_vehicles"]

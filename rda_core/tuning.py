@@ -34,7 +34,7 @@ import numpy as np
 from scipy import optimize
 
 from rda_core.control.metrics import response_metrics
-from rda_core.errors import ConfigurationError, SimulationError
+from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError
 from rda_core.names import ETA_NAMES
 from rda_core.simulation import simulate
 
@@ -137,62 +137,102 @@ def _scenarios(setpoint):
     return [setpoint]
 
 
-def evaluate(controller, models, t_final, setpoint, dofs, constraints, effort_weight=0.0, rtol=1e-4):
+def _model_parts(controller, model, t_final, setpoint, dofs, constraints, effort_weight, rtol):
+    """``(cost, violation, metrics)`` of one controller on one model (metrics None when the run failed)."""
+    try:
+        res = simulate(model, t_final, controller=controller, setpoint=setpoint, rtol=rtol)
+    except SimulationError:
+        return 1e6, 1e3, None
+    m = response_metrics(res, dofs)
+    sp = res.inputs[-1]
+    cost, viol = 0.0, 0.0
+    for d in dofs:
+        md = m[d]
+        size = abs(sp[ETA_NAMES.index(d)] - res[d][0])
+        size = size if size > 1e-12 else 1.0
+        cost += md["ITAE"] / (size * t_final * t_final / 2.0)
+        mo = constraints.get("max_overshoot")
+        if mo is not None and md["overshoot"] > mo:
+            viol += (md["overshoot"] - mo) / mo
+        ms = constraints.get("max_settling")
+        if ms is not None:
+            ts = md["settling_time"] if math.isfinite(md["settling_time"]) else 2.0 * t_final
+            if ts > ms:
+                viol += (ts - ms) / ms
+    act = m["actuators"]
+    cost += effort_weight * act["effort_normalised"] / t_final
+    msat = constraints.get("max_saturation")
+    if msat is not None and act["saturation_fraction"] > msat:
+        viol += (act["saturation_fraction"] - msat) / max(msat, 0.01)
+    return cost, viol, m
+
+
+def _evaluate_chunk(task):
+    """Models ``start:stop`` of one scenario (module level: picklable for process pools and Dask)."""
+    controller, models, setpoint, t_final, dofs, constraints, effort_weight, rtol = task
+    return [_model_parts(controller, model, t_final, setpoint, dofs, constraints, effort_weight, rtol)
+            for model in models]
+
+
+def evaluate(controller, models, t_final, setpoint, dofs, constraints, effort_weight=0.0, rtol=1e-4,
+             executor=None, chunk_size=None, cancel=None):
     """Objective parts of one controller on every model (see the module docstring).
+
+    The models of every scenario are split into chunks of ``chunk_size`` that run on
+    ``executor`` (:func:`rda_core.executors.run_chunks`); each model's run is a deterministic
+    adaptive simulation and the parts are combined in model order, so the result is the same
+    whatever the executor and the chunking.
 
     Returns
     -------
-    dict  ``{"objective", "violation", "metrics": [per model]}``
+    dict  ``{"cost", "violation", "metrics": [per model and scenario]}``
     """
-    costs, violations, all_metrics = [], [], []
-    setpoints = _scenarios(setpoint)
-    if len(setpoints) > 1:
-        parts = [evaluate(controller, models, t_final, sp_, dofs, constraints, effort_weight, rtol)
-                 for sp_ in setpoints]
-        return {"cost": float(np.sum([p["cost"] for p in parts])),
-                "violation": float(np.sum([p["violation"] for p in parts])),
-                "metrics": [m for p in parts for m in p["metrics"]]}
-    setpoint = setpoints[0]
-    for model in models:
-        try:
-            res = simulate(model, t_final, controller=controller, setpoint=setpoint, rtol=rtol)
-        except SimulationError:
-            costs.append(1e6)
-            violations.append(1e3)
-            all_metrics.append(None)
-            continue
-        m = response_metrics(res, dofs)
-        all_metrics.append(m)
-        sp = res.inputs[-1]
-        cost, viol = 0.0, 0.0
-        for d in dofs:
-            md = m[d]
-            size = abs(sp[ETA_NAMES.index(d)] - res[d][0])
-            size = size if size > 1e-12 else 1.0
-            cost += md["ITAE"] / (size * t_final * t_final / 2.0)
-            mo = constraints.get("max_overshoot")
-            if mo is not None and md["overshoot"] > mo:
-                viol += (md["overshoot"] - mo) / mo
-            ms = constraints.get("max_settling")
-            if ms is not None:
-                ts = md["settling_time"] if math.isfinite(md["settling_time"]) else 2.0 * t_final
-                if ts > ms:
-                    viol += (ts - ms) / ms
-        act = m["actuators"]
-        cost += effort_weight * act["effort_normalised"] / t_final
-        msat = constraints.get("max_saturation")
-        if msat is not None and act["saturation_fraction"] > msat:
-            viol += (act["saturation_fraction"] - msat) / max(msat, 0.01)
-        costs.append(cost)
-        violations.append(viol)
+    from rda_core import executors as E
+    scenarios = _scenarios(setpoint)
+    models = list(models)
+    size = len(models) if chunk_size is None else chunk_size
+    spans = E.chunks(len(models), size)
+    tasks = [(controller, models[a:b], sp, t_final, tuple(dofs), constraints, effort_weight, rtol)
+             for sp in scenarios for a, b in spans]
+    parts = E.run_chunks(_evaluate_chunk, tasks, executor, cancel=cancel)
     agg = max if constraints.get("robust", "mean") == "max" else (lambda v: float(np.mean(v)))
-    return {"cost": agg(costs), "violation": agg(violations), "metrics": all_metrics}
+    cost = violation = 0.0
+    metrics = []
+    for i in range(len(scenarios)):
+        rows = [row for part in parts[i * len(spans):(i + 1) * len(spans)] for row in part]
+        cost += agg([r[0] for r in rows])
+        violation += agg([r[1] for r in rows])
+        metrics += [r[2] for r in rows]
+    return {"cost": float(cost), "violation": float(violation), "metrics": metrics}
+
+
+def model_set(vehicle, models, setpoint):
+    """The models of a robust tuning.
+
+    ``models`` is None (the nominal ``vehicle`` alone), a sequence of vehicles (e.g.
+    :func:`rda_core.sweep.scaled_vehicles`, a grid of scalings), or a draw of
+    :func:`rda_core.robustness.sample`: each sample becomes a vehicle
+    (:func:`rda_core.robustness.sample_vehicle`), whose unmodelled-force term is taken about
+    ``setpoint`` (which must then be one constant set point).
+    """
+    from rda_core.robustness import Samples, sample_vehicle
+    if models is None:
+        return [vehicle]
+    if isinstance(models, Samples):
+        if callable(setpoint) or np.ndim(setpoint) != 1 or len(setpoint) != 6:
+            raise ConfigurationError("tune: models drawn by rda.robustness.sample need one constant setpoint "
+                                     "(6 numbers); build the vehicles with sample_vehicle for other scenarios")
+        return [sample_vehicle(models, k, setpoint) for k in range(len(models))]
+    models = list(models)
+    if not models:
+        raise ConfigurationError("tune: models must hold at least one model")
+    return models
 
 
 def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, dofs=("x", "y", "z", "psi"),
          parameters=None, method="Nelder-Mead", max_overshoot=10.0, max_settling=60.0, max_saturation=0.0,
          effort_weight=0.0, penalty=10.0, models=None, robust="mean", max_evaluations=300, seed=0,
-         progress=None, cancel=None, rtol=1e-4):
+         progress=None, cancel=None, rtol=1e-4, executor=None, chunk_size=None):
     """Tune a controller's gains for the weighted objective with constraints.
 
     Parameters
@@ -221,14 +261,25 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
     max_saturation : float or None  fraction of the run with a command beyond its limits
     effort_weight : float
     penalty : float  weight of the constraint violations
-    models : sequence of models, optional
-        Several (perturbed) vehicles: robust tuning over all of them.
+    models : sequence of models or Samples, optional
+        Several (perturbed) vehicles: robust tuning over all of them
+        (:func:`model_set`: a grid of scalings from :func:`rda_core.sweep.scaled_vehicles`,
+        or a draw of :func:`rda_core.robustness.sample`).
     robust : {"mean", "max"}  how the models' objectives combine
     max_evaluations : int
     seed : int
     progress : callable, optional  ``progress(n_evaluations, best_objective)``
     cancel : threading.Event, optional
     rtol : float  of every simulation
+    executor : None, concurrent.futures.Executor or dask.distributed.Client
+        Where each candidate's runs on the models go, in chunks
+        (:mod:`rda_core.executors`); None: in this process.  The search itself is
+        sequential; every candidate's models run in parallel.  Every run is a
+        deterministic adaptive simulation combined in model order, so the tuned
+        gains are the same, bit for bit, whatever the executor and ``chunk_size``.
+    chunk_size : int, optional
+        Models per chunk (default: all models in one chunk in this process, about
+        four chunks per worker of ``executor``).
 
     Returns
     -------
@@ -240,15 +291,19 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
         raise ConfigurationError("robust must be 'mean' or 'max'")
     gains = _gains(controller, parameters)
     lo, hi = _log_bounds(controller, gains)
-    models = list(models) if models else [vehicle]
+    from rda_core import executors as E
+    models = model_set(vehicle, models, setpoint)
+    if chunk_size is None and executor is not None:
+        chunk_size = max(1, -(-len(models) // (4 * E.worker_count(executor))))
     cons = {"max_overshoot": max_overshoot, "max_settling": max_settling, "max_saturation": max_saturation,
             "robust": robust}
     x0 = np.clip(np.log(np.maximum(_pack(controller, gains), 1e-300)), lo, hi)
     state = {"n": 0, "best": math.inf, "best_x": x0.copy(), "history": []}
 
-    def objective_parts(x):
+    def objective_parts(x, stop=None):
         ctl = _unpack(controller, gains, np.exp(x))
-        return evaluate(ctl, models, t_final, setpoint, dofs, cons, effort_weight, rtol)
+        return evaluate(ctl, models, t_final, setpoint, dofs, cons, effort_weight, rtol, executor, chunk_size,
+                        stop)
 
     def f(x):
         if cancel is not None and cancel.is_set():
@@ -256,7 +311,10 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
         if state["n"] >= max_evaluations:
             raise _Stop()
         x = np.clip(x, lo, hi)
-        parts = objective_parts(x)
+        try:
+            parts = objective_parts(x, cancel)
+        except SimulationCancelled:
+            raise _Stop() from None
         J = parts["cost"] + penalty * parts["violation"]
         state["n"] += 1
         if J < state["best"]:
@@ -300,4 +358,4 @@ def tune(vehicle, controller, t_final=100.0, setpoint=(0.5, 0, 1, 0, 0, 0), *, d
                       history=state["history"], message=message)
 
 
-__all__ = ["tune", "evaluate", "tunable_gains", "TuneResult", "METHODS"]
+__all__ = ["tune", "evaluate", "model_set", "tunable_gains", "TuneResult", "METHODS"]

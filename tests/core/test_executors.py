@@ -182,3 +182,21 @@ def test_grid_arguments_are_named(rov):
         rda.sweep.grid(rov, pid, 10.0, scales={"mass": [-1.0]})
     with pytest.raises(rda.ConfigurationError, match="one law"):
         rda.sweep.grid(rov, pid, 10.0, controllers=[pid, rda.control.NonlinearPID.default_for(rov)])
+
+
+def test_a_scaled_vehicle_is_its_grid_row(rov):
+    """rda.sweep.scaled_vehicle: the nominal scaling runs as the vehicle itself; a scaling as its grid row."""
+    pid = rda.control.PID.paper()
+    t = np.linspace(0, 30.0, 31)
+    nominal = rda.sweep.scaled_vehicle(rov, {})
+    a = rda.simulate(nominal, 30.0, controller=pid, setpoint=PAPER, t_eval=t, rtol=1e-8, atol=1e-10)
+    b = rda.simulate(rov, 30.0, controller=pid, setpoint=PAPER, t_eval=t, rtol=1e-8, atol=1e-10)
+    assert np.abs(a["z"] - b["z"]).max() < 1e-6
+    g = rda.sweep.grid(rov, pid, 30.0, scales={"mass": [1.3], "damping": [0.6]}, n_points=31)
+    heavy = rda.sweep.scaled_vehicle(rov, {"mass": 1.3, "damping": 0.6})
+    np.testing.assert_allclose(heavy.M, rov.M * 1.3)
+    c = rda.simulate(heavy, 30.0, controller=pid, setpoint=PAPER, t_eval=t, rtol=1e-8, atol=1e-10)
+    assert np.abs(c["z"] - g.x[0, :, 2]).max() < 1e-3
+    assert np.abs(c["z"] - b["z"]).max() > 1e-2                 # the scaling matters
+    with pytest.raises(rda.ConfigurationError, match="combinations"):
+        rda.sweep.scaled_vehicles(rov, {"mass": [1.0] * 1001, "damping": [1.0] * 1001})

@@ -97,3 +97,56 @@ def test_tuning_reads_gains_and_builds_with_with_gains(rov):
 def test_bad_method():
     with pytest.raises(rda.ConfigurationError):
         tuning.tune(None, rda.control.PID.paper(), method="bogus")
+
+
+def test_robust_tuning_is_the_same_on_every_executor(rov):
+    """Robust tuning over a grid of models (rda.sweep.scaled_vehicles): each candidate's models run in
+    chunks on the executor; serial, a thread pool and a Dask LocalCluster give the same search, bit for bit."""
+    from concurrent.futures import ThreadPoolExecutor
+    models = rda.sweep.scaled_vehicles(rov, {"mass": [0.8, 1.2], "damping": [0.7, 1.3]})
+    assert len(models) == 4 and len({m.name for m in models}) == 4
+    kw = dict(models=models, robust="max", max_evaluations=6, max_saturation=None)
+    serial = tuning.tune(rov, rda.control.PID.paper(), 20.0, PAPER, **kw)
+    assert len(serial.final["metrics"]) == 4
+    # the worst model really is worse than the mean: the models differ
+    mean = tuning.tune(rov, rda.control.PID.paper(), 20.0, PAPER, **{**kw, "robust": "mean", "max_evaluations": 1})
+    assert mean.initial["cost"] < serial.initial["cost"]
+    with ThreadPoolExecutor(2) as ex:
+        threaded = tuning.tune(rov, rda.control.PID.paper(), 20.0, PAPER, executor=ex, chunk_size=1, **kw)
+    assert threaded.history == serial.history
+    np.testing.assert_array_equal(threaded.controller.Kp, serial.controller.Kp)
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster, distributed.Client(cluster) as client:
+        dask = tuning.tune(rov, rda.control.PID.paper(), 20.0, PAPER, executor=client, **kw)
+    assert dask.history == serial.history
+    assert [dask.final[k] for k in ("objective", "cost", "violation")] == \
+        [serial.final[k] for k in ("objective", "cost", "violation")]
+    np.testing.assert_array_equal(dask.controller.Kd, serial.controller.Kd)
+
+
+def test_robust_tuning_over_a_monte_carlo_draw(rov):
+    """models= a draw of rda.robustness.sample: every sample is a model (sample_vehicle at the set point)."""
+    draw = rb.sample(rov, 3, {"M": 0.2, "D": 0.3}, seed=7)
+    ms = tuning.model_set(rov, draw, PAPER)
+    assert len(ms) == 3
+    np.testing.assert_array_equal(ms[1].M, draw.batch.M[1])
+    with pytest.raises(rda.ConfigurationError, match="constant setpoint"):
+        tuning.model_set(rov, draw, [PAPER, [0, 0, 2, 0, 0, 0]])
+    with pytest.raises(rda.ConfigurationError, match="at least one model"):
+        tuning.model_set(rov, [], PAPER)
+
+
+def test_cancel_during_a_chunked_evaluation(rov):
+    """Cancel set while a candidate's chunks run: the search stops with the best gains so far."""
+    from concurrent.futures import ThreadPoolExecutor
+    cancel = threading.Event()
+    models = rda.sweep.scaled_vehicles(rov, {"damping": [0.8, 1.0, 1.2]})
+
+    def progress(n, best):
+        if n == 2:
+            cancel.set()
+    with ThreadPoolExecutor(2) as ex:
+        out = tuning.tune(rov, rda.control.PID.paper(), 10.0, PAPER, models=models, executor=ex, chunk_size=1,
+                          progress=progress, cancel=cancel, max_saturation=None)
+    assert out.cancelled and out.n_evaluations == 2
