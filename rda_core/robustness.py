@@ -294,11 +294,39 @@ def _chunk_from_columns(cols, dofs, start, stop):
             "wall_time": 0.0}
 
 
+def _partial(res):
+    """What ``on_chunk`` receives of a chunk's result."""
+    return {"start": res["start"], "stop": res["stop"], "metrics": res["metrics"], "passed": res["passed"],
+            "saturation_time": res["saturation_time"]}
+
+
+def failure_rate(n_failed: int, n: int, confidence: float = 0.95) -> tuple[float, float, float]:
+    """The failure rate of ``n`` samples of which ``n_failed`` failed, and its confidence interval.
+
+    The exact (Clopper-Pearson) interval of a binomial proportion
+    (``scipy.stats.binomtest(...).proportion_ci(method="exact")``; Clopper & Pearson,
+    Biometrika 26 (1934) 404-413): it holds at least ``confidence`` for every true rate,
+    also with no failure seen (0 of 3,000 gives [0, 0.12 %] at 95 %).
+
+    Returns
+    -------
+    (rate, low, high) : fractions in [0, 1]
+    """
+    from scipy.stats import binomtest
+    n = A.count("n", n, 1, 10**12)
+    n_failed = A.count("n_failed", n_failed, 0, n)
+    confidence = A.real("confidence", confidence, low=0.0, high=1.0, low_open=True)
+    if confidence >= 1.0:
+        raise ConfigurationError(f"confidence must be below 1, got {confidence}")
+    ci = binomtest(n_failed, n).proportion_ci(confidence_level=confidence, method="exact")
+    return n_failed / n, float(ci.low), float(ci.high)
+
+
 def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 100, bounds: dict | None = None,
                 seed: int | None = 0, *,
                 setpoint=(0.5, 0, 1, 0, 0, 0), per_matrix=False, specs=None, dofs=("x", "y", "z", "psi"),
                 dt=None, n_points=201, nominal=True, cancel=None, progress=None, executor=None,
-                chunk_size: int | None = None, store=None) -> MonteCarloResult:
+                chunk_size: int | None = None, store=None, on_chunk=None) -> MonteCarloResult:
     """Monte Carlo of the closed loop over perturbed models, batched, in chunks on any executor.
 
     Parameters
@@ -331,6 +359,11 @@ def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 10
         Directory to stream every finished chunk to (Parquet) and to resume from;
         the result then holds the judged DOFs' trajectories only
         (``state_names == dofs``).
+    on_chunk : callable, optional
+        ``on_chunk(part)`` as each chunk finishes (in the order they finish; chunks
+        resumed from ``store`` first), with ``part`` a dict of ``start``, ``stop`` (its
+        samples), ``metrics`` (dof -> metric -> (stop - start,)), ``passed`` and
+        ``saturation_time``: partial results while the sweep runs.
 
     Returns
     -------
@@ -368,6 +401,13 @@ def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 10
     def keep_chunk(i, res):
         if st is not None:
             st.write(res["start"], res["stop"], _chunk_columns(res, dofs))
+        if on_chunk is not None:
+            on_chunk(_partial(res))
+
+    if on_chunk is not None:
+        for i, (a, b) in enumerate(spans):
+            if i not in todo:
+                on_chunk(_partial(_chunk_from_columns(st.read(a, b), dofs, a, b)))
 
     start = time.perf_counter()
     ran = E.run_chunks(_mc_chunk, [tasks[i] for i in todo], executor, progress, cancel,
@@ -453,5 +493,6 @@ def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5
     return WorstCaseResult(corners=corners, scores=scores, worst=worst, monte_carlo=mc, run=run)
 
 
-__all__ = ["monte_carlo", "worst_case", "sample", "sample_vehicle", "simulate_batch", "BatchResult", "MonteCarloResult",
+__all__ = ["monte_carlo", "worst_case", "failure_rate",
+           "sample", "sample_vehicle", "simulate_batch", "BatchResult", "MonteCarloResult",
            "WorstCaseResult", "Samples", "DEFAULT_BOUNDS", "GROUPS"]

@@ -41,6 +41,8 @@ class GridResult:
     dofs : tuple of str
     metrics : dict  dof -> {"overshoot", "settling_time", "steady_state_error", "IAE"}: arrays (N,)
     saturation_time : ndarray (N,)  [s]
+    passed : ndarray (N,) of bool  every row against ``specs``
+    specs : dict  ``max_overshoot`` [%], ``max_settling`` [s], ``max_saturation`` [-] (None: not judged)
     """
 
     points: list
@@ -49,6 +51,8 @@ class GridResult:
     dofs: tuple
     metrics: dict
     saturation_time: np.ndarray
+    passed: np.ndarray = None
+    specs: dict = None
 
     def __len__(self):
         return len(self.points)
@@ -127,8 +131,7 @@ def _grid_chunk(task):
     from rda_core.batch_simulation import UncertainVehicle, integrate_rows
     from rda_core.model import Plant
     from rda_core.robustness import _judge
-    (vehicle, controllers, points, t_final, dt, n_points, dofs, specs, start, stop) = task
-    rows = points[start:stop]
+    (vehicle, controllers, rows, t_final, dt, n_points, dofs, specs, start, stop) = task
     PV = np.array([_vehicle_row(vehicle, p["scale"], p["current"]) for p in rows])
     acts = vehicle.default_actuators()
     plants = {i: Plant(UncertainVehicle(vehicle, PV[0]), actuators=acts, controller=c)
@@ -148,14 +151,15 @@ def _grid_chunk(task):
         for d in dofs:
             for key, val in m[d].items():
                 metrics[d].setdefault(key, []).append(float(val[0]))
-    return {"x": br.x[:, :, idx], "t": br.t, "sat": br.saturation_time,
+    return {"start": start, "stop": stop, "x": br.x[:, :, idx], "t": br.t, "sat": br.saturation_time,
+            "passed": passed,
             "metrics": {d: {k: np.array(v) for k, v in m.items()} for d, m in metrics.items()}}
 
 
 def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = None, controllers: list | None = None,
          currents: list | None = None, setpoints: list | None = None,
          dofs=("x", "y", "z", "psi"), n_points=201, dt=None, executor=None, chunk_size=None, progress=None,
-         cancel=None):
+         cancel=None, specs=None, on_chunk=None):
     """Run every combination of the given lists as rows of one batched integration.
 
     Parameters
@@ -174,6 +178,12 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
     n_points : int
     dt : float, optional  [s]; default :func:`rda_core.robustness.default_step` of the scale range
     executor, chunk_size, progress, cancel : see :func:`rda_core.robustness.monte_carlo`
+    specs : dict, optional
+        ``max_overshoot`` [%], ``max_settling`` [s], ``max_saturation`` [-] that
+        ``passed`` judges (default none: every row passes).
+    on_chunk : callable, optional
+        ``on_chunk(part)`` as each chunk finishes: ``start``, ``stop`` (its rows),
+        ``metrics`` (dof -> metric -> (stop - start,)), ``passed``, ``saturation_time``.
 
     Returns
     -------
@@ -212,13 +222,19 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
     n = len(points)
     chunk_size = (n if executor is None else E.default_chunk_size(n, executor)) if chunk_size is None else chunk_size
     spans = E.chunks(n, chunk_size)
-    specs = {"max_overshoot": None, "max_settling": None, "max_saturation": None}
-    tasks = [(vehicle, ctrls, points, float(t_final), dt, n_points, dofs, specs, a, b) for a, b in spans]
-    parts = E.run_chunks(_grid_chunk, tasks, executor, progress, cancel)
+    specs = {"max_overshoot": None, "max_settling": None, "max_saturation": None, **(specs or {})}
+    tasks = [(vehicle, ctrls, points[a:b], float(t_final), dt, n_points, dofs, specs, a, b) for a, b in spans]
+
+    def partial(i, part):
+        if on_chunk is not None:
+            on_chunk({"start": part["start"], "stop": part["stop"], "metrics": part["metrics"],
+                      "passed": part["passed"], "saturation_time": part["sat"]})
+    parts = E.run_chunks(_grid_chunk, tasks, executor, progress, cancel, on_result=partial)
     metrics = {d: {k: np.concatenate([p["metrics"][d][k] for p in parts]) for k in parts[0]["metrics"][d]}
                for d in dofs}
     return GridResult(points=points, t=parts[0]["t"], x=np.concatenate([p["x"] for p in parts]), dofs=dofs,
-                      metrics=metrics, saturation_time=np.concatenate([p["sat"] for p in parts]))
+                      metrics=metrics, saturation_time=np.concatenate([p["sat"] for p in parts]),
+                      passed=np.concatenate([p["passed"] for p in parts]), specs=specs)
 
 
 __all__ = ["grid", "GridResult", "SCALES", "scaled_vehicle", "scaled_vehicles"]

@@ -200,3 +200,37 @@ def test_a_scaled_vehicle_is_its_grid_row(rov):
     assert np.abs(c["z"] - b["z"]).max() > 1e-2                 # the scaling matters
     with pytest.raises(rda.ConfigurationError, match="combinations"):
         rda.sweep.scaled_vehicles(rov, {"mass": [1.0] * 1001, "damping": [1.0] * 1001})
+
+
+def test_partial_results_arrive_per_chunk(rov):
+    """on_chunk: every chunk once, with its own samples' metrics; together they are the final result."""
+    pid = rda.control.PID.paper()
+    seen = []
+    with ThreadPoolExecutor(2) as ex:
+        mc = robustness.monte_carlo(rov, pid, 10.0, 60, seed=2, nominal=False, n_points=21, executor=ex,
+                                    chunk_size=25, on_chunk=seen.append)
+    assert sorted((p["start"], p["stop"]) for p in seen) == [(0, 25), (25, 50), (50, 60)]
+    for p in seen:
+        own = slice(p["start"], p["stop"])
+        np.testing.assert_array_equal(p["metrics"]["z"]["overshoot"], mc.metrics["z"]["overshoot"][own])
+        np.testing.assert_array_equal(p["passed"], mc.passed[p["start"]:p["stop"]])
+    rows = []
+    g = rda.sweep.grid(rov, pid, 10.0, scales={"damping": [0.5, 1.0, 2.0]}, n_points=21, chunk_size=2,
+                       specs={"max_overshoot": 1e6}, on_chunk=rows.append)
+    assert [(p["start"], p["stop"]) for p in rows] == [(0, 2), (2, 3)] and g.passed.all()
+    strict = rda.sweep.grid(rov, pid, 10.0, scales={"damping": [0.5, 1.0, 2.0]}, n_points=21,
+                            specs={"max_settling": 1.0})
+    assert not strict.passed.any()                     # nothing settles (2 %) within 1 s of a 10 s run
+
+
+def test_failure_rate_interval():
+    """Clopper-Pearson: 0 failures of 3,000 -> [0, 1 - 0.025^(1/3000)] (the exact bound, closed form)."""
+    rate, low, high = robustness.failure_rate(0, 3000)
+    assert rate == 0.0 and low == 0.0
+    assert high == pytest.approx(1 - 0.025 ** (1 / 3000), rel=1e-9)
+    rate, low, high = robustness.failure_rate(5, 100)
+    assert low < rate == 0.05 < high
+    with pytest.raises(rda.ConfigurationError, match="n_failed"):
+        robustness.failure_rate(7, 5)
+    with pytest.raises(rda.ConfigurationError, match="confidence"):
+        robustness.failure_rate(1, 5, confidence=1.0)
