@@ -30,6 +30,7 @@ PAGES = (
     PageSpec("identification", "Identification", "rda_app.pages.identification:IdentificationPage"),
     PageSpec("thrusters", "Thrusters", "rda_app.pages.thrusters:ThrustersPage"),
     PageSpec("pipeline", "Pipeline", "rda_app.pages.pipeline:PipelinePage"),
+    PageSpec("pilot", "Pilot", "rda_app.pages.pilot:PilotPage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 

@@ -1,0 +1,118 @@
+"""The Pilot page's live figures: the plan view and the output scope.
+
+Plan view: as a chart (east, NED y, across; north, NED x, up; metres, equal
+scales) with the pipe, the vehicle's trail (source ``rda-pilot-track``,
+streamed with rollover) and the vehicle (a triangle pointing along the bow,
+source ``rda-pilot-vehicle``).  Output scope: the chosen signals against time
+(source ``rda-pilot-scope``, every signal of the run streamed with rollover; a
+line per chosen signal).  Angles are shown in degrees.  Every change to a
+model already on the page goes through :func:`rda_app.document.with_document_lock`
+(the page calls these methods under it).
+"""
+
+import math
+
+import panel as pn
+from bokeh.models import ColumnDataSource
+from bokeh.palettes import Category10_10
+from bokeh.plotting import figure
+
+import rda_core as rda
+from rda_app.components.plots import anchor_ranges
+
+TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+#: samples kept on the plan view and the scope (at 20 ticks per second: 100 s)
+ROLLOVER = 2000
+TRACK_COLUMNS = ("t", "north", "east", "depth", "seq")
+
+
+def display_unit(unit):
+    """The unit a signal is shown in (radians as degrees)."""
+    return {"rad": "deg", "rad/s": "deg/s"}.get(unit, unit)
+
+
+def display_value(value, unit):
+    """``value`` [unit] in :func:`display_unit` (exact conversion, rda.units)."""
+    shown = display_unit(unit)
+    if shown == unit:
+        return value
+    return rda.units.convert(value, unit, shown)
+
+
+class PilotPlots:
+    """The figures of the page and their sources (one instance per page).
+
+    Parameters
+    ----------
+    signals : dict
+        ``{name: unit}`` of the run's signals (the scope's columns).
+    """
+
+    def __init__(self, signals):
+        self.pipe = ColumnDataSource({"north": [], "east": []}, name="rda-pilot-pipe")
+        self.track = ColumnDataSource({k: [] for k in TRACK_COLUMNS}, name="rda-pilot-track")
+        self.vehicle = ColumnDataSource({"north": [0.0], "east": [0.0], "angle": [0.0]}, name="rda-pilot-vehicle")
+        self.plan = figure(title="Plan view", height=420, sizing_mode="stretch_width", match_aspect=True,
+                           x_axis_label="east, y [m]", y_axis_label="north, x [m]", tools=TOOLS)
+        self.plan.line("east", "north", source=self.pipe, color="#8c564b", line_width=4, alpha=0.6,
+                       legend_label="pipe")
+        self.plan.line("east", "north", source=self.track, color="#1f77b4", line_width=2, legend_label="track")
+        self.plan.scatter("east", "north", source=self.vehicle, marker="triangle", size=18, angle="angle",
+                          color="#d62728", legend_label="vehicle")
+        self.plan.legend[0].location = "top_left"
+        self.plan.legend[0].background_fill_alpha = 0.6
+        anchor_ranges(self.plan)
+        self.scope_fig = figure(title="Output scope", height=300, sizing_mode="stretch_width",
+                                x_axis_label="t [s]", tools=TOOLS)
+        anchor_ranges(self.scope_fig)
+        self.set_signals(signals)
+
+    def set_signals(self, signals):
+        """New run (another vehicle): the scope's columns, emptied."""
+        self.units = dict(signals)
+        self.scope = ColumnDataSource({"t": [], **{k: [] for k in self.units}}, name="rda-pilot-scope")
+        self._lines = {}
+
+    def show_signals(self, names):
+        """Draw a line per name in ``names`` (names of the run's signals), in the order given."""
+        self.scope_fig.renderers = [r for r in self.scope_fig.renderers if r.name == "rda-range-anchor"]
+        for legend in self.scope_fig.legend:
+            legend.items = []
+        for i, name in enumerate(names):
+            label = f"{name} [{display_unit(self.units[name])}]"
+            self.scope_fig.line("t", name, source=self.scope, color=Category10_10[i % 10], line_width=2,
+                                legend_label=label, name=name)
+        if self.scope_fig.legend:
+            self.scope_fig.legend[0].location = "top_left"
+            self.scope_fig.legend[0].background_fill_alpha = 0.6
+            self.scope_fig.legend[0].label_text_font_size = "9pt"
+
+    def set_pipe(self, pipe):
+        if pipe is None:
+            self.pipe.data = {"north": [], "east": []}
+            return
+        _, pts = pipe.sample(300)
+        self.pipe.data = {"north": pts[:, 0].tolist(), "east": pts[:, 1].tolist()}
+
+    def clear(self):
+        self.track.data = {k: [] for k in TRACK_COLUMNS}
+        self.scope.data = {k: [] for k in self.scope.data}
+
+    def push(self, t, values, seq):
+        """Stream one sample: ``values`` ``{name: value}`` in SI units (the run's signals)."""
+        north, east, depth, psi = values["x"], values["y"], values["z"], values["psi"]
+        self.track.stream({"t": [t], "north": [north], "east": [east], "depth": [depth], "seq": [seq]},
+                          rollover=ROLLOVER)
+        # a triangle marker points up (north) at angle 0; Bokeh's angle is anticlockwise, psi clockwise
+        self.vehicle.data = {"north": [north], "east": [east], "angle": [-psi]}
+        self.scope.stream({"t": [t], **{k: [display_value(values[k], u)] for k, u in self.units.items()}},
+                          rollover=ROLLOVER)
+
+    def panel(self):
+        return pn.Column(pn.pane.Bokeh(self.plan, sizing_mode="stretch_width"),
+                         sizing_mode="stretch_width")
+
+
+def heading_deg(psi):
+    """Heading [deg] in [0, 360) from psi [rad]."""
+    return rda.units.convert(psi, "rad", "deg") % 360.0 if math.isfinite(psi) else psi

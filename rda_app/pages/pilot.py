@@ -1,0 +1,300 @@
+"""The Pilot page: manual mode, the vehicle piloted from the browser in real time.
+
+Keyboard and gamepad demands (:class:`rda_app.components.pilot_input.PilotInput`)
+go to the server, where :class:`rda_core.piloting.PilotSimulator` advances
+this session's vehicle in ticks of 50 ms of wall-clock time (a per-session
+periodic callback; :class:`rda_core.piloting.RealTimeClock` says how many
+ticks are due and measures the achieved real-time factor).  Assists: depth
+hold, heading hold, station keeping on release.  Shown live: the plan view
+with the pipe, the depth, heading and speed, and the output scope (chosen
+signals against time).  The simulation runs only while the page is shown
+and Start is on; it stops for good when the session ends (the tab closes).
+"""
+
+import logging
+import math
+import time
+
+import panel as pn
+import param
+
+import rda_core as rda
+from rda_app.components.errors import describe
+from rda_app.components.pilot_input import KEY_MAP, PilotInput
+from rda_app.components.pilot_plots import PilotPlots, heading_deg
+from rda_app.components.text import Message, esc
+from rda_app.document import with_document_lock
+from rda_core.piloting import DEFAULT_TICK, Assists, PilotSimulator, RealTimeClock
+
+LOG = logging.getLogger("rda_app")
+#: real-time multiples offered
+REAL_TIME = {"0.25 x": 0.25, "0.5 x": 0.5, "1 x (real time)": 1.0, "2 x": 2.0, "5 x": 5.0, "10 x": 10.0}
+CONTROLLERS = ("PID", "NonlinearPID")
+#: pipes offered: title -> factory of rda.guidance.Pipeline (None: no pipe)
+PIPES = {
+    "None": None,
+    "Straight, 60 m north at 2 m": lambda: rda.guidance.Pipeline.straight(60.0, depth=2.0),
+    "S-bend, 60 m north, 10 m east, at 2 m": lambda: rda.guidance.Pipeline.s_bend(60.0, 10.0, depth=2.0),
+}
+DEFAULT_SCOPE = ("u", "v", "w")
+CURRENT_LIMIT = 2.0  # m/s
+READOUT_CSS = """
+.rda-pilot-readout { font-variant-numeric: tabular-nums; font-size: 0.95rem; margin: 0; }
+.rda-pilot-readout td { padding: 1px 8px 1px 0; }
+.rda-pilot-keys { font-size: 0.85rem; margin: 0; border-collapse: collapse; }
+.rda-pilot-keys td { padding: 1px 8px 1px 0; vertical-align: top; }
+.rda-pilot-keys td:first-child { white-space: nowrap; }
+.rda-pilot-keys kbd { font-family: monospace; font-weight: bold; }
+"""
+
+
+def thruster_vehicles():
+    """``{title: name}`` of the library vehicles with a thruster matrix (pilotable)."""
+    out = {}
+    for name in rda.vehicles.available():
+        vehicle = rda.vehicles.load(name)
+        if getattr(vehicle, "T", None) is not None:
+            out[getattr(vehicle, "name", name)] = name
+    return out
+
+
+def key_map_html():
+    rows = "".join(f"<tr><td><kbd>{esc(k)}</kbd></td><td>{esc(what)}</td></tr>" for k, what in KEY_MAP)
+    return f'<table class="rda-pilot-keys">{rows}</table>'
+
+
+class PilotPage(pn.viewable.Viewer):
+    """UI state of the Pilot page for one session.
+
+    Attributes
+    ----------
+    sim : rda_core.piloting.PilotSimulator
+    running : bool  Start is on
+    ticks : int  ticks run in this session (all runs)
+    stopped : bool  the session ended: nothing runs any more
+    """
+
+    running = param.Boolean(default=False)
+    ticks = param.Integer(default=0)
+    stopped = param.Boolean(default=False)
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        options = thruster_vehicles()
+        self.vehicle = pn.widgets.Select(label="Vehicle (thruster-matrix vehicles)", options=options,
+                                         value="rrc_rov2" if "rrc_rov2" in options.values() else
+                                         next(iter(options.values())), sizing_mode="stretch_width")
+        self.controller = pn.widgets.Select(label="Assist controller (default_for gains)", options=list(CONTROLLERS),
+                                            value="PID", sizing_mode="stretch_width")
+        self.depth_hold = pn.widgets.Checkbox(name="Depth hold", value=True, css_classes=["rda-pilot-depth-hold"])
+        self.heading_hold = pn.widgets.Checkbox(name="Heading hold", value=True,
+                                                css_classes=["rda-pilot-heading-hold"])
+        self.station = pn.widgets.Checkbox(name="Station keeping on release", value=True,
+                                           css_classes=["rda-pilot-station"])
+        self.real_time = pn.widgets.Select(label="Real-time factor", options=REAL_TIME, value=1.0,
+                                           sizing_mode="stretch_width", css_classes=["rda-pilot-real-time"])
+        self.current_speed = pn.widgets.FloatInput(label="Current [m/s]", value=0.0, start=0.0, end=CURRENT_LIMIT,
+                                                   step=0.05, width=140)
+        self.current_dir = pn.widgets.FloatInput(label="towards [deg from north]", value=90.0, step=15.0,
+                                                 width=160)
+        self.pipe = pn.widgets.Select(label="Pipe (shown, cross-track)", options=list(PIPES),
+                                      value=list(PIPES)[1], sizing_mode="stretch_width")
+        self.start = pn.widgets.Toggle(name="Start", value=False, button_type="primary",
+                                       css_classes=["rda-pilot-start"], width=110)
+        self.reset_button = pn.widgets.Button(name="Reset", css_classes=["rda-pilot-reset"], width=110)
+        self.input = PilotInput(sizing_mode="stretch_width")
+        self.message = Message(css_classes=["rda-pilot-message"])
+        self.readout = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[READOUT_CSS],
+                                    css_classes=["rda-pilot-readouts"])
+        self.clock = RealTimeClock(DEFAULT_TICK)
+        self.sim = None
+        self.plots = None
+        self.scope_choice = pn.widgets.MultiSelect(name="Scope signals (Ctrl+click for several)", size=6,
+                                                   sizing_mode="stretch_width",
+                                                   css_classes=["rda-pilot-scope-choice"])
+        self._callback = None
+        self._seq = 0
+        self._build()
+        self.start.param.watch(lambda e: self.set_running(e.new), "value")
+        self.reset_button.on_click(lambda _: self.reset())
+        for w in (self.vehicle, self.controller, self.current_speed, self.current_dir, self.pipe):
+            w.param.watch(lambda e: self._rebuild(), "value")
+        for w in (self.depth_hold, self.heading_hold, self.station):
+            w.param.watch(lambda e: self._assists_changed(), "value")
+        self.real_time.param.watch(lambda e: self._real_time_changed(), "value")
+        self.input.param.watch(self._on_demand, "demand")
+        self.scope_choice.param.watch(lambda e: self._show_scope(), "value")
+        doc = pn.state.curdoc
+        if doc is not None and doc.session_context is not None:
+            pn.state.on_session_destroyed(self._session_destroyed)
+
+    # ------------------------------------------------------------------ building
+    def _assists(self):
+        return Assists(depth_hold=self.depth_hold.value, heading_hold=self.heading_hold.value,
+                       station_keeping=self.station.value)
+
+    def _make_sim(self):
+        """A new simulator from the fields (raises RDAError for a bad one)."""
+        speed = self.current_speed.value
+        direction = self.current_dir.value
+        for label, v, lo, hi in (("Current", speed, 0.0, CURRENT_LIMIT), ("Current direction", direction, -360, 360)):
+            if v is None or not math.isfinite(v) or not lo <= v <= hi:
+                raise rda.ConfigurationError(f"{label} must be within [{lo:g}, {hi:g}], got {v!r}")
+        current = rda.Current(speed, math.radians(direction)) if speed > 0 else None
+        make_pipe = PIPES[self.pipe.value]
+        vehicle = rda.vehicles.load(self.vehicle.value)
+        controller = getattr(rda.control, self.controller.value)
+        return PilotSimulator(vehicle, controller=controller, current=current,
+                              pipeline=make_pipe() if make_pipe else None, assists=self._assists(),
+                              real_time=self.real_time.value)
+
+    def _build(self):
+        self.sim = self._make_sim()
+        names = self.sim.signal_names()
+        self.plots = PilotPlots(names)
+        self.plots.set_pipe(self.sim.pipeline)
+        self.scope_choice.options = list(names)
+        self.scope_choice.value = [n for n in DEFAULT_SCOPE if n in names]
+        self._show_scope()
+        self.plan_pane = pn.pane.Bokeh(self.plots.plan, sizing_mode="stretch_width")
+        self.scope_pane = pn.pane.Bokeh(self.plots.scope_fig, sizing_mode="stretch_width")
+        self._update_readout()
+
+    def _rebuild(self):
+        """Vehicle, controller, current or pipe changed: a new run (stopped, at the start)."""
+        with_document_lock(self._do_rebuild)
+
+    def _do_rebuild(self):
+        try:
+            sim = self._make_sim()
+        except rda.RDAError as exc:
+            self.message.show(describe("Pilot settings", exc))
+            return
+        self.message.clear()
+        self.set_running(False)
+        self.sim = sim
+        names = sim.signal_names()
+        self.plots.set_signals(names)
+        self.plots.set_pipe(sim.pipeline)
+        chosen = [n for n in self.scope_choice.value if n in names]
+        self.scope_choice.options = list(names)
+        self.scope_choice.value = chosen
+        self._show_scope()
+        self._update_readout()
+
+    def _show_scope(self):
+        with_document_lock(lambda: self.plots.show_signals(list(self.scope_choice.value)))
+
+    # ------------------------------------------------------------------ controls
+    def _assists_changed(self):
+        self.sim.set_assists(self._assists())
+        self._update_readout()
+
+    def _real_time_changed(self):
+        self.sim.set_real_time(self.real_time.value)
+        self.clock.restart(None)
+
+    def _on_demand(self, event):
+        try:
+            self.sim.set_demand(event.new)
+        except rda.RDAError as exc:
+            self.sim.set_demand([0.0, 0.0, 0.0, 0.0])
+            self.message.show(describe("Pilot input", exc))
+            return
+        self._seq = self.input.seq
+
+    def set_running(self, on):
+        """Start or pause the simulation (the periodic callback of this session)."""
+        on = bool(on) and not self.stopped
+        self.running = on
+        if self.start.value != on:
+            self.start.value = on
+        self.start.name = "Pause" if on else "Start"
+        if on:
+            self.clock.restart(None)
+            if self._callback is None and pn.state.curdoc is not None and pn.state.curdoc.session_context:
+                self._callback = pn.state.add_periodic_callback(self._on_period, period=int(DEFAULT_TICK * 1000))
+        elif self._callback is not None:
+            self._callback.stop()
+            self._callback = None
+
+    def reset(self):
+        """Back to the start of the run (paused), the plots emptied."""
+        def do():
+            self.set_running(False)
+            self.sim.reset()
+            self.plots.clear()
+            self._update_readout()
+        with_document_lock(do)
+
+    def _session_destroyed(self, session_context):
+        """The tab closed: stop for good."""
+        self.stopped = True
+        self.set_running(False)
+        LOG.info("pilot simulation stopped: session %s ended after %d ticks", session_context.id, self.ticks)
+
+    # ------------------------------------------------------------------ the loop
+    def shown(self):
+        """True while the page is on screen in its session (its plan view has a live model)."""
+        return bool(self.plan_pane._models) or pn.state.curdoc is None or pn.state.curdoc.session_context is None
+
+    def _on_period(self):
+        if not self.shown():       # another page is shown: pause
+            self.set_running(False)
+            return
+        self.advance(time.perf_counter())
+
+    def advance(self, now):
+        """Run the ticks due at wall-clock time ``now`` [s] and show the new state."""
+        if not self.running:
+            return 0
+        n = self.clock.due(now)
+        if n == 0:
+            return 0
+        try:
+            self.sim.step(n)
+        except rda.RDAError as exc:
+            self.set_running(False)
+            self.message.show(describe("Simulation", exc))
+            return 0
+        self.ticks += n
+        self.clock.record(now, self.sim.t)
+        with_document_lock(self._show_state)
+        return n
+
+    def _show_state(self):
+        self.plots.push(self.sim.t, self.sim.signals(), getattr(self, "_seq", 0))
+        self._update_readout()
+
+    def _update_readout(self):
+        sim = self.sim
+        s = sim.signals()
+        speed = math.hypot(s["u"], s["v"])
+        held = ", ".join(sim.held) or "none"
+        rt = self.clock.factor()
+        rows = [("t", f"{sim.t:.2f} s"), ("depth z", f"{s['z']:.2f} m"),
+                ("heading", f"{heading_deg(s['psi']):.1f} deg"), ("speed", f"{speed:.2f} m/s"),
+                ("held", held), ("real-time factor", "-" if math.isnan(rt) else f"{rt:.2f} x "
+                 f"(asked {sim.real_time:g} x)")]
+        if "cross_track" in s:
+            rows.insert(4, ("cross-track", f"{s['cross_track']:.2f} m"))
+        body = "".join(f"<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>" for k, v in rows)
+        self.readout.object = (f'<table class="rda-pilot-readout" data-t="{sim.t!r}" data-ticks="{self.ticks}" '
+                               f'data-rt="{rt!r}">{body}</table>')
+
+    # ------------------------------------------------------------------ layout
+    def __panel__(self):
+        controls = pn.Column(
+            pn.pane.Markdown("### Pilot", margin=(0, 5)),
+            self.vehicle, self.controller,
+            pn.pane.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
+            self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe,
+            pn.Row(self.start, self.reset_button),
+            pn.pane.HTML(key_map_html(), stylesheets=[READOUT_CSS], sizing_mode="stretch_width"),
+            self.input, self.message, self.readout, width=340)
+        scope = pn.Column(self.scope_choice, self.scope_pane, sizing_mode="stretch_width")
+        return pn.Row(controls, pn.Column(self.plan_pane, scope, sizing_mode="stretch_width"),
+                      sizing_mode="stretch_width")
+
+
+__all__ = ["PilotPage"]

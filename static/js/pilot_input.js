@@ -1,0 +1,93 @@
+// The pilot's input: keyboard and the browser Gamepad API -> demands (surge, sway, heave, yaw) in [-1, 1].
+// Loaded by rda_app/components/pilot_input.py (a Panel JSComponent); no network access.
+// A key held gives a full demand on its axis (opposite keys together cancel); a gamepad's
+// sticks give proportional demands where no key is held.  Keys typed into a field are ignored.
+const KEYS = {
+  KeyW: [0, 1], KeyS: [0, -1],            // surge: forward / back
+  KeyD: [1, 1], KeyA: [1, -1],            // sway: starboard / port
+  KeyF: [2, 1], PageDown: [2, 1],         // heave: down (z grows, NED)
+  KeyR: [2, -1], PageUp: [2, -1],         // heave: up
+  KeyE: [3, 1], KeyQ: [3, -1],            // yaw: starboard (clockwise from above) / port
+};
+const DEAD_ZONE = 0.1;   // stick travel read as zero (sticks rarely centre exactly)
+
+function typing(event) {
+  const target = event.composedPath ? event.composedPath()[0] : event.target;
+  if (!target || !target.tagName) return false;
+  return ["INPUT", "TEXTAREA", "SELECT"].includes(target.tagName) || target.isContentEditable;
+}
+
+function stick(value) {
+  const a = Math.abs(value);
+  if (!(a > DEAD_ZONE)) return 0;
+  return Math.round(Math.sign(value) * Math.min(1, (a - DEAD_ZONE) / (1 - DEAD_ZONE)) * 100) / 100;
+}
+
+export function render({ model, el }) {
+  const down = new Set();
+  let pad = [0, 0, 0, 0];
+  let last = [0, 0, 0, 0];
+  let frame = null;
+  const status = document.createElement("span");
+  status.className = "rda-pilot-gamepad";
+  status.textContent = "No gamepad (press a button on one to connect it).";
+  el.appendChild(status);
+
+  function keyDemand() {
+    const plus = [0, 0, 0, 0], minus = [0, 0, 0, 0];
+    for (const code of down) {
+      const [axis, sign] = KEYS[code];
+      if (sign > 0) plus[axis] = 1; else minus[axis] = 1;
+    }
+    return plus.map((p, i) => p - minus[i]);
+  }
+
+  function send() {
+    const keys = keyDemand();
+    const demand = keys.map((k, i) => (k !== 0 ? k : pad[i]));
+    if (demand.every((v, i) => v === last[i])) return;
+    last = demand;
+    const seq = model.seq + 1;
+    const sent = window.__rdaPilotSent || (window.__rdaPilotSent = {});
+    sent[seq] = performance.now();
+    model.demand = demand;
+    model.seq = seq;
+  }
+
+  function onDown(event) {
+    if (!(event.code in KEYS) || typing(event) || event.ctrlKey || event.metaKey || event.altKey) return;
+    event.preventDefault();
+    if (!down.has(event.code)) { down.add(event.code); send(); }
+  }
+  function onUp(event) {
+    if (!(event.code in KEYS)) return;
+    if (down.delete(event.code)) send();
+  }
+  function onBlur() { if (down.size) { down.clear(); send(); } }
+
+  function poll() {
+    frame = requestAnimationFrame(poll);
+    const pads = navigator.getGamepads ? Array.from(navigator.getGamepads()).filter((g) => g) : [];
+    const g = pads[0];
+    if (!g) return;
+    status.textContent = `Gamepad: ${g.id}`;
+    // standard mapping: left stick x -> sway, y -> surge (up is -1); right stick x -> yaw, y -> heave
+    const ax = (i) => (i < g.axes.length ? g.axes[i] : 0);
+    const next = [stick(-ax(1)), stick(ax(0)), stick(ax(3)), stick(ax(2))];
+    if (next.some((v, i) => v !== pad[i])) { pad = next; send(); }
+  }
+  function onPad() { if (frame === null) poll(); }
+
+  window.addEventListener("keydown", onDown);
+  window.addEventListener("keyup", onUp);
+  window.addEventListener("blur", onBlur);
+  window.addEventListener("gamepadconnected", onPad);
+  if (navigator.getGamepads && Array.from(navigator.getGamepads()).some((g) => g)) poll();
+  model.on("remove", () => {
+    window.removeEventListener("keydown", onDown);
+    window.removeEventListener("keyup", onUp);
+    window.removeEventListener("blur", onBlur);
+    window.removeEventListener("gamepadconnected", onPad);
+    if (frame !== null) cancelAnimationFrame(frame);
+  });
+}
