@@ -455,15 +455,21 @@ class WorstCaseResult:
 
 
 def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5, 0, 1, 0, 0, 0),
-               criterion="overshoot", dofs=("x", "y", "z", "psi"), specs=None, dt=None, n_points=201):
+               criterion="overshoot", dofs=("x", "y", "z", "psi"), specs=None, dt=None, n_points=201,
+               executor=None, chunk_size=None, progress=None, cancel=None, on_chunk=None):
     """Evaluate every corner of the bounds (one factor per group, +-1) and re-run the worst.
 
     The paper's "only the maximum value (worst-case perturbation) is used":
     with G groups in ``bounds`` there are 2^G corners (the C term's sign
     vector is all +1 or all -1).  ``criterion``: ``"overshoot"`` (largest
     overshoot over ``dofs``), ``"settling_time"``, or ``"IAE"`` (sum).
+    ``executor``, ``chunk_size``, ``progress``, ``cancel`` and ``on_chunk`` are those of
+    :func:`monte_carlo` (default: all corners in one batch in this process).
     """
+    from rda_core import executors as E
     from rda_core.simulation import simulate
+    if criterion not in ("overshoot", "settling_time", "IAE"):
+        raise ConfigurationError(f"criterion must be 'overshoot', 'settling_time' or 'IAE', got {criterion!r}")
     bounds = dict(DEFAULT_BOUNDS if bounds is None else bounds)
     groups = [g for g in GROUPS if g in bounds]
     K = 2 ** len(groups)
@@ -472,22 +478,28 @@ def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5
         for j, g in enumerate(groups):
             corners[k, GROUPS.index(g)] = 1.0 if (k >> j) & 1 else -1.0
     samples = sample(vehicle, K, bounds, corners=corners)
-    eta_d = np.asarray(setpoint, dtype=float).reshape(6)
+    eta_d = A.array("setpoint", setpoint, shape=(6,))
+    dofs = tuple(dofs)
     specs = {"max_overshoot": 10.0, "max_settling": 60.0, "max_saturation": None, **(specs or {})}
-    br = simulate_batch(samples, controller, t_final, eta_d, dt, n_points)
-    t, X, sat, names = br.t, br.x, br.saturation_time, br.state_names
-    metrics, passed = _judge(t, X, names, eta_d, dofs, sat, specs, t_final)
-    if criterion == "overshoot":
-        scores = np.max([metrics[d]["overshoot"] for d in dofs], axis=0)
-    elif criterion == "settling_time":
-        scores = np.max([metrics[d]["settling_time"] for d in dofs], axis=0)
-    elif criterion == "IAE":
+    dt = default_step(vehicle, bounds) if dt is None else A.real("dt", dt, low=0.0, low_open=True, unit="s")
+    spans = E.chunks(K, K if chunk_size is None else chunk_size)
+    # the corners are explicit draws: every chunk carries its own (a remote worker cannot redraw them)
+    tasks = [(vehicle, controller, float(t_final), eta_d, bounds, 0, True, a, b, dt, n_points, specs, dofs, True,
+              samples.subset(a, b)) for a, b in spans]
+    parts = E.run_chunks(_mc_chunk, tasks, executor, progress, cancel,
+                         on_result=None if on_chunk is None else (lambda i, res: on_chunk(_partial(res))))
+    t, X, names = parts[0]["t"], np.concatenate([p["x"] for p in parts]), parts[0]["names"]
+    sat = np.concatenate([p["saturation_time"] for p in parts])
+    passed = np.concatenate([p["passed"] for p in parts])
+    metrics = {d: {k: np.concatenate([p["metrics"][d][k] for p in parts]) for k in parts[0]["metrics"][d]}
+               for d in dofs}
+    if criterion == "IAE":
         scores = np.sum([metrics[d]["IAE"] for d in dofs], axis=0)
     else:
-        raise ConfigurationError(f"criterion must be 'overshoot', 'settling_time' or 'IAE', got {criterion!r}")
+        scores = np.max([metrics[d][criterion] for d in dofs], axis=0)
     worst = int(np.argmax(scores))
     mc = MonteCarloResult(t=t, x=X, state_names=names, setpoint=eta_d, samples=samples, saturation_time=sat,
-                          metrics=metrics, specs=specs, passed=passed, dofs=tuple(dofs))
+                          metrics=metrics, specs=specs, passed=passed, dofs=dofs)
     run = simulate(sample_vehicle(samples, worst, eta_d), t_final, controller=controller, setpoint=eta_d,
                    t_eval=t)
     return WorstCaseResult(corners=corners, scores=scores, worst=worst, monte_carlo=mc, run=run)

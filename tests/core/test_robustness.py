@@ -120,3 +120,20 @@ def test_batched_model_based_controller_agrees(rov):
                           setpoint=[1, -1, 2, 0, 0, 0.5], t_eval=mc.t, rtol=1e-7)
     for n in ("x", "y", "z", "psi"):
         assert np.abs(single[n] - mc[n][1]).max() < TOL, n
+
+
+def test_worst_case_in_chunks_on_a_pool_is_the_same(rov):
+    """worst_case(executor=, chunk_size=): the corners travel with their chunks; the same scores and worst."""
+    from concurrent.futures import ThreadPoolExecutor
+    pid = rda.control.PID.paper()
+    bounds = {"M": 0.2, "D": 0.3, "g": 0.1}
+    one = rb.worst_case(rov, pid, 20.0, bounds, n_points=41)
+    seen = []
+    with ThreadPoolExecutor(2) as ex:
+        pooled = rb.worst_case(rov, pid, 20.0, bounds, n_points=41, executor=ex, chunk_size=3, on_chunk=seen.append)
+    assert sorted(p["start"] for p in seen) == [0, 3, 6]
+    np.testing.assert_array_equal(one.scores, pooled.scores)
+    assert one.worst == pooled.worst
+    np.testing.assert_array_equal(one.monte_carlo.x, pooled.monte_carlo.x)
+    with pytest.raises(rda.ConfigurationError, match="criterion"):
+        rb.worst_case(rov, pid, 20.0, bounds, criterion="bogus")
