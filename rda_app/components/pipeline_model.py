@@ -23,6 +23,7 @@ import numpy as np
 
 import rda_core as rda
 from rda_app.components.errors import InputError
+from rda_app.components.view3d_data import view_data
 
 G = rda.guidance
 
@@ -246,6 +247,7 @@ def output(pipe, los, res, errors=None):
     ``vertical``, ``pipe_depth`` (path depth at the closest point), ``sp_north``, ``sp_east``, ``sp_depth``
     (guidance set points), ``seabed`` and ``altitude`` (NaN unless a seabed profile).
     ``pipe``: the path sampled (``north``, ``east``, ``depth``).  ``heading``: arrow samples.
+    ``view``: the 3-D view's data (:func:`rda_app.components.view3d_data.view_data`: the attitude too).
     """
     t = np.asarray(res.t, dtype=float)
     north, east, z, psi = (np.asarray(res[k], dtype=float) for k in ("x", "y", "z", "psi"))
@@ -266,6 +268,7 @@ def output(pipe, los, res, errors=None):
             "pipe": {"north": P[:, 0].tolist(), "east": P[:, 1].tolist(), "depth": P[:, 2].tolist()},
             "heading": {"north": north[k].tolist(), "east": east[k].tolist(), "psi": psi[k].tolist()},
             "metrics": {key: float(v) for key, v in summary.items()},
+            "view": view_data(t, res.eta, P, mass=float(getattr(res.plant.vehicle, "mass", 100.0))),
             "info": {"vehicle": getattr(res.plant.vehicle, "name", ""), "samples": int(len(t)),
                      "t_end": float(t[-1]), "nfev": int(res.nfev), "wall_time": float(res.wall_time),
                      "length": float(pipe.length), "pipe": pipe.description, "seabed": pipe.seabed_depth is not None}}

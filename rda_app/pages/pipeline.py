@@ -5,7 +5,8 @@ profile at an altitude), choose a vehicle with a thruster matrix, a
 controller that applies to it (its ``default_for`` gains), the current and
 the guidance (look-ahead, speed, ILOS gain), and run the tracking as a job in
 a worker process (progress, Cancel).  The plan view (east across, north up),
-the cross-track error, the depth (and altitude) against time, the metrics of
+the cross-track error, the depth (and altitude) against time, a 3-D view of the run
+(trajectory, attitude, pipe; rotatable, with a time slider), the metrics of
 ``rda.guidance.tracking_summary`` and the CSV of the run are shown.
 
 Every number comes from ``rda_core`` (:mod:`rda_app.components.pipeline_model`);
@@ -27,6 +28,7 @@ from rda_app.components.errors import InputError, describe
 from rda_app.components.job_panel import JobPanel
 from rda_app.components.pipeline_plots import TABLE_CSS, PipelinePlots, metrics_html
 from rda_app.components.text import Message, esc
+from rda_app.components.view3d import View3D
 from rda_app.document import locked, run_locked, with_document_lock
 
 INVALID_CSS = (":host(.rda-invalid) input { border-color: #dc3545 !important; background: #fff5f5; } "
@@ -150,6 +152,8 @@ class PipelinePage(pn.viewable.Viewer):
         self.summary = pn.pane.HTML('<span class="rda-pipeline-summary" data-runs="0">No run yet.</span>',
                                     sizing_mode="stretch_width")
         self.plots = PipelinePlots()
+        self.view3d = View3D(sizing_mode="stretch_width", css_classes=["rda-pipeline-view3d"], height_px=380,
+                             empty_text="No run yet: the 3-D view shows the run here.")
         self.metrics = pn.pane.HTML(metrics_html(None), sizing_mode="stretch_width", stylesheets=[TABLE_CSS],
                                     css_classes=["rda-pipeline-metrics-pane"])
         self.vehicle.param.watch(lambda e: self._on_vehicle(), "value")
@@ -306,6 +310,7 @@ class PipelinePage(pn.viewable.Viewer):
         self.plots.show_pipe(P[:, 0].tolist(), P[:, 1].tolist(), P[:, 2].tolist())
         if self.result is not None:      # the run shown was on another pipe
             self.plots.clear_run()
+            self.view3d.show(None)
             self.metrics.object = metrics_html(None, self.runs)
             self.summary.object = (f'<span class="rda-pipeline-summary" data-runs="{self.runs}">The pipe changed: '
                                    f'press Run tracking (run {self.runs} is in the CSV until then).</span>')
@@ -348,6 +353,7 @@ class PipelinePage(pn.viewable.Viewer):
         self.csv = None
         self.download.disabled = True
         self.plots.show_run(out)
+        self.view3d.show(out["view"])
         self.runs += 1
         self.metrics.object = metrics_html(out["metrics"], self.runs)
         i = out["info"]
@@ -383,6 +389,7 @@ class PipelinePage(pn.viewable.Viewer):
         right = pn.Column(self.summary, self.plots.panes[0],
                           self.plots.panes[1], self.plots.panes[2],
                           self.plots.altitude_box,
+                          title('<h3 class="rda-section-title">3-D view</h3>'), self.view3d,
                           title('<h3 class="rda-section-title">Metrics</h3>'), self.metrics,
                           sizing_mode="stretch_width", min_width=420)
         return pn.Row(left, right, sizing_mode="stretch_width")

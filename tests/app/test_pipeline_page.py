@@ -8,6 +8,7 @@ import pytest
 
 import rda_core as rda
 from rda_app.components import pipeline_model as pm
+from rda_app.components.view3d_data import MAX_POINTS, view_data
 from rda_app.pages.pipeline import PipelinePage
 
 G = rda.guidance
@@ -107,6 +108,11 @@ def test_straight_run_displays_the_cores_result(page):
     psi = np.arctan2(dx, dy)
     idx = [int(np.argmin(abs(res["x"] - n) + abs(res["y"] - e_))) for n, e_ in zip(h["y_start"], h["x_start"])]
     np.testing.assert_allclose(np.angle(np.exp(1j * (psi - res["psi"][idx]))), 0.0, atol=1e-6)
+    # the 3-D view holds the run's eta (all 1201 samples of 120 s: no decimation) and the pipe
+    view = page.view3d.data
+    assert page.view3d.serial == 1 and view["samples"] == len(res.t) == len(view["t"])
+    for i, key in enumerate(("north", "east", "depth", "phi", "theta", "psi")):
+        np.testing.assert_allclose(view[key], res.eta[:, i], rtol=1e-9, atol=1e-9)
     # CSV: the core's to_csv with the tracking errors appended
     assert not page.download.disabled
     lines = page.csv.splitlines()
@@ -171,3 +177,20 @@ def test_bad_waypoints_named(page):
     page.kind.value = "Seabed profile"
     page.seabed.set_rows([(0.0, 6.0), (0.0, 7.0)])
     assert "xs must be increasing" in page.problems["seabed_table"]
+
+
+def test_view3d_decimates_a_long_run_honestly():
+    """1,000 s at 10 Hz: at most MAX_POINTS samples drawn, every k-th at its exact value, the last kept, said so."""
+    n = 10001
+    t = np.linspace(0.0, 1000.0, n)
+    eta = np.column_stack([np.sin(t / 50 + j) for j in range(6)])
+    data = view_data(t, eta, np.zeros((5, 3)), mass=50.0)
+    k = np.asarray(data["indices"])
+    assert len(data["t"]) == len(k) <= MAX_POINTS and k[0] == 0 and k[-1] == n - 1
+    assert set(np.diff(k[:-1])) == {k[1]} and k[-1] - k[-2] <= k[1]
+    np.testing.assert_array_equal(data["t"], t[k])
+    np.testing.assert_array_equal(data["psi"], eta[k, 5])
+    assert f"{len(k)} of {n} samples" in data["note"] and data["samples"] == n
+    L, W, H = data["body"]
+    assert L * W * H == pytest.approx(50.0 / 1025.0, rel=1e-12) and L > W > H
+    assert len(view_data(t[:500], eta[:500])["t"]) == 500
