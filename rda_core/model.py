@@ -258,6 +258,23 @@ class Plant:
             return dx
         return f
 
+    def jacobian_kernel(self) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None:
+        """Compiled forward-difference Jacobian ``J(t, x, r) -> (n, n)`` of :meth:`kernel` (input r fixed).
+
+        ``None`` for a plain Python model (no compiled law).  See :func:`rda_core.jit.plant_jacobian`.
+        """
+        if self.wiring is None:
+            return None
+        jac = jit.plant_jacobian(self.wiring)
+        pv, pa, pd, pc = self.parameters()
+        n = self.wiring.n_states
+
+        def f(t, x, r):
+            J = np.empty((n, n))
+            jac(t, x, r, pv, pa, pd, pc, J)
+            return J
+        return f
+
     def derivative(self, t: float, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """Plant state derivative for input ``u`` (set point or commands)."""
         return self.kernel()(float(t), np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(u, dtype=float))

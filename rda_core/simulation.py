@@ -271,7 +271,8 @@ def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: Arra
         else:
             from scipy.integrate import solve_ivp  # deferred: scipy.integrate costs ~0.2 s to import
             sol = solve_ivp(fun, (0.0, float(t_final)), y0, method=method, t_eval=t_eval,
-                            rtol=rtol, atol=atol, max_step=max_step)
+                            rtol=rtol, atol=atol, max_step=max_step,
+                            **_jacobian_option(plant, method, u_of, disturbance))
             if sol.status < 0:
                 raise SimulationError(f"integrator {method} failed at t = {sol.t[-1]:.6g} s: {sol.message}",
                                       t=float(sol.t[-1]) if sol.t.size else 0.0)
@@ -284,6 +285,21 @@ def simulate(model, t_final: float, x0: ArrayLike | None = None, *, inputs: Arra
         progress(1.0)
     return SimulationResult(plant, t_out, X, u_of, method=method, nfev=nfev, wall_time=wall,
                             message=message, rtol=rtol)
+
+
+def _jacobian_option(plant, method, u_of, disturbance):
+    """``{"jac": J}`` for the implicit methods: the plant's compiled Jacobian (:meth:`Plant.jacobian_kernel`).
+
+    LSODA, BDF and Radau otherwise difference the right-hand side themselves, one call
+    into Python per state and Jacobian; with propeller thrusters, whose ``n|n|`` laws make
+    the solver refresh its Jacobian at every shaft reversal, those calls are most of the
+    run.  Not with a disturbance (it depends on the state outside the compiled plant)
+    or a Python model.
+    """
+    jac = plant.jacobian_kernel() if method in ("LSODA", "BDF", "Radau") and disturbance is None else None
+    if jac is None:
+        return {}
+    return {"jac": lambda t, y: jac(t, y, u_of(t, y))}
 
 
 def _initial_state(plant, x0):
