@@ -96,11 +96,13 @@ LIMITS = {
     "analysis": 120.0,        # Analysis page: rda.linearize + rda.analysis.analyse
     "tether": 300.0,          # Vehicle designer: tether offset sweep and fits
     "identification": 900.0,  # Identification page: the sine-correlation sweep
+    "damping_fit": 120.0,     # Identification page: damping runs (or an uploaded log) and their fit
     "tune": 900.0,            # Controller tuner: rda.tuning.tune
     "robustness": 900.0,      # Controller tuner: Monte Carlo or worst case
     "response": 60.0,         # Controller tuner: the live response of the sliders
     "vehicle_file": 20.0,     # checking an uploaded vehicle file
     "pipeline": 600.0,        # Pipeline page: one guided rda.simulate
+    "sweep": 1800.0,          # Sweeps page: Monte Carlo, worst case or a grid (in chunks)
 }
 #: limit of a kind not in LIMITS [s]
 DEFAULT_LIMIT = 600.0
