@@ -421,7 +421,7 @@ class RealTimeClock:
         """Ticks to run at wall-clock time ``now`` [s] (0 .. max_catch_up); counts them as run."""
         if self._start is None:
             self._start = now
-        n = int((now - self._start) / self.tick) + 1 - self._done
+        n = int((now - self._start) / self.tick + 1e-6) + 1 - self._done   # 1e-6: not lost to rounding
         if n > self.max_catch_up:          # too late: drop what cannot be caught up
             self._done += n - self.max_catch_up
             n = self.max_catch_up

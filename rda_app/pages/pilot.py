@@ -86,10 +86,10 @@ class PilotPage(pn.viewable.Viewer):
                                          next(iter(options.values())), sizing_mode="stretch_width")
         self.controller = pn.widgets.Select(label="Assist controller (default_for gains)", options=list(CONTROLLERS),
                                             value="PID", sizing_mode="stretch_width")
-        self.depth_hold = pn.widgets.Checkbox(name="Depth hold", value=True, css_classes=["rda-pilot-depth-hold"])
-        self.heading_hold = pn.widgets.Checkbox(name="Heading hold", value=True,
+        self.depth_hold = pn.widgets.Checkbox(label="Depth hold", value=True, css_classes=["rda-pilot-depth-hold"])
+        self.heading_hold = pn.widgets.Checkbox(label="Heading hold", value=True,
                                                 css_classes=["rda-pilot-heading-hold"])
-        self.station = pn.widgets.Checkbox(name="Station keeping on release", value=True,
+        self.station = pn.widgets.Checkbox(label="Station keeping on release", value=True,
                                            css_classes=["rda-pilot-station"])
         self.real_time = pn.widgets.Select(label="Real-time factor", options=REAL_TIME, value=1.0,
                                            sizing_mode="stretch_width", css_classes=["rda-pilot-real-time"])
@@ -99,9 +99,9 @@ class PilotPage(pn.viewable.Viewer):
                                                  width=160)
         self.pipe = pn.widgets.Select(label="Pipe (shown, cross-track)", options=list(PIPES),
                                       value=list(PIPES)[1], sizing_mode="stretch_width")
-        self.start = pn.widgets.Toggle(name="Start", value=False, button_type="primary",
+        self.start = pn.widgets.Toggle(label="Start", value=False, button_type="primary",
                                        css_classes=["rda-pilot-start"], width=110)
-        self.reset_button = pn.widgets.Button(name="Reset", css_classes=["rda-pilot-reset"], width=110)
+        self.reset_button = pn.widgets.Button(label="Reset", css_classes=["rda-pilot-reset"], width=110)
         self.input = PilotInput(sizing_mode="stretch_width")
         self.message = Message(css_classes=["rda-pilot-message"])
         self.readout = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[READOUT_CSS],
@@ -109,7 +109,7 @@ class PilotPage(pn.viewable.Viewer):
         self.clock = RealTimeClock(DEFAULT_TICK)
         self.sim = None
         self.plots = None
-        self.scope_choice = pn.widgets.MultiSelect(name="Scope signals (Ctrl+click for several)", size=6,
+        self.scope_choice = pn.widgets.MultiSelect(label="Scope signals (Ctrl+click for several)", size=6,
                                                    sizing_mode="stretch_width",
                                                    css_classes=["rda-pilot-scope-choice"])
         self._callback = None
@@ -209,7 +209,7 @@ class PilotPage(pn.viewable.Viewer):
         self.running = on
         if self.start.value != on:
             self.start.value = on
-        self.start.name = "Pause" if on else "Start"
+        self.start.label = "Pause" if on else "Start"
         if on:
             self.clock.restart(None)
             if self._callback is None and pn.state.curdoc is not None and pn.state.curdoc.session_context:
@@ -217,6 +217,7 @@ class PilotPage(pn.viewable.Viewer):
         elif self._callback is not None:
             self._callback.stop()
             self._callback = None
+        self._update_readout()
 
     def reset(self):
         """Back to the start of the run (paused), the plots emptied."""
@@ -238,7 +239,18 @@ class PilotPage(pn.viewable.Viewer):
         """True while the page is on screen in its session (its plan view has a live model)."""
         return bool(self.plan_pane._models) or pn.state.curdoc is None or pn.state.curdoc.session_context is None
 
+    def _connected(self):
+        """False once no browser is connected to this session (the tab closed; Bokeh destroys it later)."""
+        doc = pn.state.curdoc
+        session = getattr(getattr(doc, "session_context", None), "_session", None)
+        return session is None or session.connection_count > 0
+
     def _on_period(self):
+        if not self._connected():
+            self.set_running(False)
+            LOG.info("pilot simulation paused: no browser connected to session %s (%d ticks)",
+                     pn.state.curdoc.session_context.id, self.ticks)
+            return
         if not self.shown():       # another page is shown: pause
             self.set_running(False)
             return
@@ -279,8 +291,10 @@ class PilotPage(pn.viewable.Viewer):
         if "cross_track" in s:
             rows.insert(4, ("cross-track", f"{s['cross_track']:.2f} m"))
         body = "".join(f"<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>" for k, v in rows)
+        held_at = " ".join(f"{k}={v!r}" for k, v in sim.held.items())
         self.readout.object = (f'<table class="rda-pilot-readout" data-t="{sim.t!r}" data-ticks="{self.ticks}" '
-                               f'data-rt="{rt!r}">{body}</table>')
+                               f'data-rt="{rt!r}" data-held="{esc(held_at)}" data-running="{int(self.running)}">'
+                               f'{body}</table>')
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):

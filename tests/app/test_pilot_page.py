@@ -1,0 +1,112 @@
+"""Pilot page: demands -> the session's simulator -> live sources and readouts; cleanup when the session ends."""
+
+import types
+
+import numpy as np
+import pytest
+
+from rda_app.pages.pilot import PIPES, PilotPage
+
+
+@pytest.fixture
+def page():
+    p = PilotPage()
+    p.__panel__()
+    return p
+
+
+def ticks(page, n, t0=1000.0):
+    """Run the page's loop as its periodic callback would, ``n`` ticks of wall-clock time."""
+    for k in range(n):
+        page.advance(t0 + page.clock.tick * (k + 0.5))
+
+
+def test_offers_thruster_vehicles_and_starts_paused(page):
+    assert set(page.vehicle.options.values()) == {"rrc_rov2", "bluerov2_heavy"}
+    assert not page.running and page.sim.t == 0.0
+    assert page.advance(1000.0) == 0                       # paused: nothing runs
+    assert page.sim.assists.depth_hold and page.sim.assists.heading_hold and page.sim.assists.station_keeping
+    assert list(page.scope_choice.options) == list(page.sim.signal_names())
+
+
+def test_keys_move_the_vehicle_and_the_sources_follow(page):
+    page.set_running(True)
+    page.input.param.update(demand=[1.0, 0.0, 0.0, 0.0], seq=1)
+    assert page.sim.demand.tolist() == [1.0, 0.0, 0.0, 0.0]
+    ticks(page, 40)
+    assert page.sim.t == pytest.approx(2.0)
+    track = page.plots.track.data
+    assert len(track["t"]) == 40 and track["seq"][-1] == 1
+    assert track["north"][-1] == pytest.approx(page.sim.eta[0]) and track["north"][-1] > 0.3
+    scope = page.plots.scope.data
+    assert scope["u"][-1] == pytest.approx(page.sim.nu[0]) and abs(scope["psi"][-1]) < 1e-3   # deg
+    assert 'data-ticks="40"' in page.readout.object and "held" in page.readout.object
+    page.input.param.update(demand=[0.0, 0.0, 0.0, 0.0], seq=2)
+    ticks(page, 2, t0=1010.0)
+    assert set(page.sim.held) == {"x", "y", "z", "psi"}
+    assert 'data-held="x=' in page.readout.object
+
+
+def test_scope_draws_the_chosen_signals_in_display_units(page):
+    page.scope_choice.value = ["psi", "X"]
+    lines = [r for r in page.plots.scope_fig.renderers if r.name != "rda-range-anchor"]
+    assert [r.name for r in lines] == ["psi", "X"]
+    assert [i.label.value for i in page.plots.scope_fig.legend[0].items] == ["psi [deg]", "X [N]"]
+    page.set_running(True)
+    page.input.param.update(demand=[0.0, 0.0, 0.0, 1.0], seq=1)
+    ticks(page, 20)
+    assert page.plots.scope.data["psi"][-1] == pytest.approx(np.degrees(page.sim.eta[5]))
+
+
+def test_assists_real_time_and_reset(page):
+    page.station.value = False
+    assert not page.sim.assists.station_keeping
+    page.real_time.value = 5.0
+    assert page.sim.tick_sim == pytest.approx(0.25)
+    page.set_running(True)
+    ticks(page, 4)
+    assert page.sim.t == pytest.approx(1.0)
+    page.reset()
+    assert page.sim.t == 0.0 and not page.running and page.plots.track.data["t"] == []
+
+
+def test_bad_input_is_named_and_the_run_kept(page):
+    page.set_running(True)
+    ticks(page, 4)
+    before = page.sim
+    page.current_speed.value = 9.0
+    assert "Current must be within [0, 2]" in page.message.text and page.sim is before
+    page.input.param.update(demand=[0.0, 3.0, 0.0, 0.0], seq=1)
+    assert "demand sway must be within [-1, 1]" in page.message.text
+    assert page.sim.demand.tolist() == [0.0, 0.0, 0.0, 0.0]
+    page.current_speed.value = 0.2
+    assert page.message.visible is False and page.sim is not before and page.sim.t == 0.0
+
+
+def test_vehicle_and_pipe_choice_rebuild_the_run(page):
+    page.pipe.value = "None"
+    assert page.sim.pipeline is None and "cross_track" not in page.sim.signal_names()
+    assert page.plots.pipe.data["north"] == []
+    page.pipe.value = list(PIPES)[2]
+    assert len(page.plots.pipe.data["north"]) == 300
+    page.vehicle.value = "bluerov2_heavy"
+    assert page.sim.vehicle.name == "BlueROV2 Heavy" and "V_T8" in page.plots.scope.data
+
+
+def test_session_end_stops_the_simulation_for_good(page):
+    stopped = []
+    page.set_running(True)
+    page._callback = types.SimpleNamespace(stop=lambda: stopped.append(True))
+    ticks(page, 3)
+    page._session_destroyed(types.SimpleNamespace(id="s1"))
+    assert stopped == [True] and page.stopped and not page.running and page._callback is None
+    page.set_running(True)
+    assert not page.running and page.advance(2000.0) == 0
+
+
+def test_two_pages_are_two_simulations():
+    a, b = PilotPage(), PilotPage()
+    a.set_running(True)
+    a.input.param.update(demand=[1.0, 0.0, 0.0, 0.0], seq=1)
+    ticks(a, 10)
+    assert a.sim is not b.sim and b.sim.t == 0.0 and np.all(b.sim.eta == 0.0)
