@@ -63,7 +63,7 @@ class View3D(JSComponent):
     def show(self, data):
         """Show a run (``view_data(...)``), or nothing (None)."""
         self.serial += 1
-        self.data = data
+        self.data = None if data is None else {**data, "serial": self.serial}      # a new run is always redrawn
 
     @classmethod
     def from_result(cls, res, pipe=None, **params):

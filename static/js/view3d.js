@@ -145,6 +145,7 @@ export function render({ model, el }) {
       renderer.domElement.replaceChildren();
       note.textContent = model.empty_text || "No run yet.";
       box.dataset.points = "0";
+      box.dataset.serial = String(model.serial || 0);
       slider.disabled = play.disabled = true;
       return;
     }
@@ -187,7 +188,7 @@ export function render({ model, el }) {
     pose(0);
     view.ready = true;
     box.dataset.buildMs = (performance.now() - t0).toFixed(1);
-    box.dataset.serial = String(model.serial || 0);
+    box.dataset.serial = String(data.serial || 0);
   };
 
   slider.addEventListener("input", () => { playing = false; play.textContent = "Play"; pose(Number(slider.value)); });
