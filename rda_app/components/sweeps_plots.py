@@ -44,12 +44,15 @@ class SweepPlots:
         self.reset("metric")
 
     def reset(self, label):
-        """Clear for a new sweep whose metric is ``label``."""
+        """Start a new sweep whose metric is ``label``; the figures keep the last sweep's data until
+        its first chunk arrives (empty sources would leave Bokeh without ranges)."""
         self.values, self.failed, self.n, self.chunks = [], 0, 0, 0
-        self.histogram.xaxis.axis_label = label
-        self.histogram.title.text = f"Distribution of {label}"
-        self.hist.data = {"left": [], "right": [], "count": []}
-        self.rate.data = {"n": [], "rate": [], "low": [], "high": []}
+        self.label = label
+
+    @property
+    def shown(self):
+        """The figures have data (they are laid out once the first chunk arrived)."""
+        return len(self.rate.data["n"]) > 0
 
     def add(self, part):
         """One chunk's part (:func:`rda_app.components.sweeps_model.sweep_job`): redraw both figures."""
@@ -59,7 +62,13 @@ class SweepPlots:
         self.n += len(passed)
         self.chunks += 1
         rate, low, high = sm.failure_summary(self.failed, self.n)
-        self.rate.stream({"n": [self.n], "rate": [100 * rate], "low": [100 * low], "high": [100 * high]})
+        point = {"n": [self.n], "rate": [100 * rate], "low": [100 * low], "high": [100 * high]}
+        if self.chunks == 1:
+            self.rate.data = point
+            self.histogram.xaxis.axis_label = self.label
+            self.histogram.title.text = f"Distribution of {self.label}"
+        else:
+            self.rate.stream(point)
         values = np.concatenate(self.values)
         finite = values[np.isfinite(values)]
         if finite.size:

@@ -31,6 +31,7 @@ PAGES = (
     PageSpec("thrusters", "Thrusters", "rda_app.pages.thrusters:ThrustersPage"),
     PageSpec("pipeline", "Pipeline", "rda_app.pages.pipeline:PipelinePage"),
     PageSpec("pilot", "Pilot", "rda_app.pages.pilot:PilotPage"),
+    PageSpec("sweeps", "Sweeps", "rda_app.pages.sweeps:SweepsPage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 

@@ -36,7 +36,7 @@ class SweepsPage(pn.viewable.Viewer):
         self.controller = pn.widgets.Select(label="Controller (its default gains)", sizing_mode="stretch_width")
         self.kind = pn.widgets.Select(label="Sweep", options=sm.KINDS, value="monte_carlo",
                                       sizing_mode="stretch_width")
-        self.t_final = pn.widgets.FloatInput(label="Duration [s]", value=60.0, step=10.0, start=0.0,
+        self.t_final = pn.widgets.FloatInput(label="Duration [s]", value=100.0, step=10.0, start=0.0,
                                              sizing_mode="stretch_width")
         self.samples = pn.widgets.IntInput(label="Samples", value=500, step=100, start=1, sizing_mode="stretch_width")
         self.seed = pn.widgets.IntInput(label="Seed", value=0, step=1, start=0, sizing_mode="stretch_width")
@@ -58,6 +58,7 @@ class SweepsPage(pn.viewable.Viewer):
         self.plots = SweepPlots()
         self.size = 0
         self.summary = pn.pane.HTML(self._summary_html(), sizing_mode="stretch_width")
+        self.results = pn.Column(self.summary, sizing_mode="stretch_width")
         self.job.button.on_click(self.run)
         self.kind.param.watch(lambda e: self._show_fields(), "value")
         self.picker.param.watch(lambda e: self._offer(), "vehicle")
@@ -126,6 +127,9 @@ class SweepsPage(pn.viewable.Viewer):
     def _add(self, part):
         self.plots.add(part)
         self.summary.object = self._summary_html()
+        if len(self.results) == 1:              # the figures appear with the first data
+            self.results.extend([pn.pane.Bokeh(self.plots.histogram, sizing_mode="stretch_width"),
+                                 pn.pane.Bokeh(self.plots.failure, sizing_mode="stretch_width")])
 
     def _end(self, done):
         self.runs += 1
@@ -152,7 +156,4 @@ class SweepsPage(pn.viewable.Viewer):
                              self.seed, *self.bounds.values(), *self.grid.values(),
                              pn.Row(self.dof, self.metric, sizing_mode="stretch_width"), specs, self.job,
                              self.where, width=340)
-        results = pn.Column(self.summary, pn.pane.Bokeh(self.plots.histogram, sizing_mode="stretch_width"),
-                            pn.pane.Bokeh(self.plots.failure, sizing_mode="stretch_width"),
-                            sizing_mode="stretch_width")
-        return pn.Row(controls, results, sizing_mode="stretch_width")
+        return pn.Row(controls, self.results, sizing_mode="stretch_width")

@@ -1,0 +1,82 @@
+"""The Sweeps page in a real browser: a Monte Carlo whose chunks reach the plots as they arrive, a
+size refused with its reason, Cancel, and two tabs with their own sweeps.
+
+Uses the shared ``open_app`` fixture (tests/ui/conftest.py: fails on console errors).
+"""
+
+import pytest
+from playwright.sync_api import expect
+from test_browser import click, fill, shot
+from waiting import settle
+
+pytestmark = pytest.mark.browser
+
+
+def summary(page):
+    el = page.locator(".rda-sweeps-summary")
+    return {k: int(el.get_attribute(f"data-{k}")) for k in ("n", "failed", "chunks", "runs")}
+
+
+def source_len(page, name, column):
+    return page.evaluate("([name, col]) => { const s = Bokeh.documents[0].get_model_by_name(name);"
+                         " return s ? s.data[col].length : -1 }", [name, column])
+
+
+@pytest.fixture
+def sweeps(open_app):
+    def _open():
+        page = open_app("?page=sweeps")
+        page.set_viewport_size({"width": 1440, "height": 1200})
+        page.locator(".rda-sweeps-summary").wait_for(timeout=90_000)
+        settle(page)
+        return page
+    return _open
+
+
+def test_monte_carlo_plots_chunks_as_they_arrive(sweeps):
+    page = sweeps()
+    fill(page, "Samples", 600)
+    fill(page, "Duration [s]", 30)
+    fill(page, "Pass: overshoot <= [%]", 100)
+    settle(page)
+    click(page, "Run sweep")
+    # partial results: the first chunk is plotted while the sweep still runs
+    page.locator(".rda-sweeps-summary[data-chunks='1']").wait_for(timeout=120_000)
+    page.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=120_000)
+    s = summary(page)
+    assert s["n"] == 600 and s["chunks"] == 3
+    assert source_len(page, "rda-sweeps-failure", "n") == 3
+    assert source_len(page, "rda-sweeps-histogram", "count") > 1
+    expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "done")
+    expect(page.locator(".rda-sweeps-summary")).to_contain_text("failure rate")
+    shot(page, "sweeps-monte-carlo")
+
+
+def test_a_huge_sweep_is_refused_with_its_reason_and_two_tabs_keep_their_own(sweeps):
+    one, two = sweeps(), sweeps()
+    fill(one, "Samples", "1000000000000")
+    settle(one)
+    click(one, "Run sweep")
+    expect(one.locator(".rda-sweeps-error")).to_contain_text("more than the 20,000")
+    expect(one.locator(".rda-sweeps-status")).to_have_attribute("data-state", "idle")
+    # the other tab runs a worst case meanwhile; the first tab's page is unchanged
+    two.get_by_label("Sweep", exact=True).select_option(label="Worst case (corners)")
+    settle(two)
+    click(two, "Run sweep")
+    two.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=120_000)
+    assert summary(two)["n"] == 8 and summary(one)["n"] == 0
+    shot(one, "sweeps-refused")
+
+
+def test_cancel_keeps_the_chunks_that_arrived(sweeps):
+    page = sweeps()
+    fill(page, "Samples", 10000)
+    fill(page, "Duration [s]", 100)
+    settle(page)
+    click(page, "Run sweep")
+    page.locator(".rda-sweeps-summary[data-chunks='1']").wait_for(timeout=120_000)
+    click(page, "Cancel")
+    expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=60_000)
+    n = summary(page)["n"]
+    assert 0 < n < 10000
+    expect(page.locator(".rda-sweeps-error")).to_contain_text("cancelled")
