@@ -104,6 +104,9 @@ def build_plant(model, controller=None, actuators="default", current: Current | 
             raise ConfigurationError(f"actuators must be 'default', None or a block, got {actuators!r}")
         make = getattr(model, "default_actuators", None)
         actuators = make() if make is not None else None
+        make_drive = getattr(model, "default_thruster_controller", None)
+        if thruster_controller is None and make_drive is not None:
+            thruster_controller = make_drive()          # the file's [thrusters] controller, with its model
     return Plant(model, actuators=actuators, controller=controller, current=current,
                  external_force=disturbance is not None, drive=thruster_controller)
 

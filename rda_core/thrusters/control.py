@@ -47,6 +47,20 @@ from rda_core.names import short_names
 MODES = ("shaft_speed", "torque", "power", "combined")
 
 
+#: options that must be finite and >= 0, and those that must be > 0 (P_max and Q_max may be inf)
+NONNEGATIVE = ("Kp", "Ki", "k", "r", "K_ci", "T_lin")
+POSITIVE = ("Q_max", "P_max", "n_min", "eps", "p")
+
+
+def check_option(name, value):
+    """Refuse an out-of-range numeric option of :class:`ThrusterController` (ConfigurationError naming it)."""
+    v = float(value)
+    if name in NONNEGATIVE and not (math.isfinite(v) and v >= 0):
+        raise ConfigurationError(f"{name} must be finite and >= 0, got {value}")
+    if name in POSITIVE and (not v > 0 or math.isnan(v)):
+        raise ConfigurationError(f"{name} must be > 0, got {value}")
+
+
 class ThrusterController:
     """A thruster controller bound to a thruster model (a drive block of :mod:`rda_core.model`).
 
@@ -121,16 +135,8 @@ class ThrusterController:
         self.K_ci = float(5.0 * R if K_ci is None else K_ci)
         self.friction = bool(friction)
         self.T_lin = float(0.01 * max(abs(lo), abs(hi)) if T_lin is None else T_lin)
-        if not (math.isfinite(self.T_lin) and self.T_lin >= 0):
-            raise ConfigurationError(f"T_lin must be finite and >= 0 N, got {T_lin}")
-        for name in ("Kp", "Ki", "k", "r", "K_ci"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ConfigurationError(f"{name} must be finite and >= 0, got {v}")
-        for name in ("Q_max", "P_max", "n_min", "eps", "p"):
-            v = getattr(self, name)
-            if not (v > 0) or math.isnan(v):
-                raise ConfigurationError(f"{name} must be > 0, got {v}")
+        for name in NONNEGATIVE + POSITIVE:
+            check_option(name, getattr(self, name))
         self._kind, self._stride, self._i, self._n = kind, stride, i_idx, n_idx
         self._motor = (R, kt, kb, kf, km)
         short = short_names(thrusters.names)
@@ -194,4 +200,4 @@ def controller(mode, thrusters=None, **params):
     return ThrusterController(mode, thrusters, **params)
 
 
-__all__ = ["ThrusterController", "controller", "MODES"]
+__all__ = ["ThrusterController", "controller", "check_option", "MODES"]

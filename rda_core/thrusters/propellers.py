@@ -901,6 +901,22 @@ def _defaults(name, key):
     return dict(_defaults_cached(name, key))
 
 
+def default_parameters(cls, parameter_set="rrc_rov2"):
+    """The constants of model class ``cls`` in a parameter set (``"rrc_rov2"`` or ``"bluerov2_heavy"``).
+
+    Those :meth:`PropellerThrusters.default_for` uses (calibrated as the module text says),
+    without names, axes or thrust curve.
+
+    Returns
+    -------
+    dict
+        name -> value, units of ``cls.PARAMS``.
+    """
+    if parameter_set not in ("rrc_rov2", "bluerov2_heavy"):
+        raise ConfigurationError(f"unknown parameter set {parameter_set!r}; choose 'rrc_rov2' or 'bluerov2_heavy'")
+    return _defaults(getattr(cls, "_KEY", cls.NAME), parameter_set)
+
+
 __all__ = ["PropellerThrusters", "AmbientFlowThrusters", "AxialFlowThrusters", "ShaftOneStateThrusters",
            "ShaftTwoStateThrusters", "AdvanceRatioThrusters", "MotorLagThrusters", "FirstOrderPropeller",
-           "T200_CURVE", "SIGNAL_UNITS", "fit_four_quadrant", "k_coefficients"]
+           "T200_CURVE", "SIGNAL_UNITS", "fit_four_quadrant", "k_coefficients", "default_parameters"]

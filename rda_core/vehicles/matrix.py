@@ -97,6 +97,7 @@ class MatrixVehicle(Immutable):
         set_(self, "input_units", ("N",) * n)
         set_(self, "actuated_dofs", p.actuated_dofs)
         set_(self, "_parameters", {})
+        set_(self, "_blocks", {})
         set_(self, "_frozen", True)
 
     def __repr__(self):
@@ -167,16 +168,32 @@ class MatrixVehicle(Immutable):
     def default_actuators(self):
         """The thruster dynamics declared in the file.
 
+        The thruster model of ``[thrusters] model`` (:mod:`rda_core.thrusters.vehicle_file`;
+        one block per thruster when they differ); else
         :class:`~rda_core.thrusters.polynomial.PolynomialThrusters` when the
         ``[thrusters]`` table gives a ``thrust_curve`` (commands are then
         normalised, e.g. [-1, 1]), otherwise
         :class:`~rda_core.thrusters.lag.FirstOrderThrusters` (commands in N).
         """
+        if self.params.thruster_spec is not None:
+            return self._thruster_blocks()[0]
         if self.params.thruster_model is not None:
             from rda_core.thrusters.polynomial import PolynomialThrusters
             return PolynomialThrusters.for_vehicle(self)
         from rda_core.thrusters.lag import FirstOrderThrusters
         return FirstOrderThrusters.for_vehicle(self)
+
+    def default_thruster_controller(self):
+        """The thruster controller of ``[thrusters] controller`` (driving :meth:`default_actuators`), or None."""
+        if self.params.thruster_spec is None:
+            return None
+        return self._thruster_blocks()[1]
+
+    def _thruster_blocks(self):
+        if "thrusters" not in self._blocks:
+            from rda_core.thrusters.vehicle_file import build
+            self._blocks["thrusters"] = build(self)
+        return self._blocks["thrusters"]
 
     # ------------------------------------------------------------------ matrices
     def C_RB(self, nu):

@@ -21,6 +21,8 @@ import numpy as np
 from rda_core.arguments import is_real
 from rda_core.errors import VehicleFileError
 from rda_core.names import DOF_NAMES
+from rda_core.thrusters.vehicle_file import KEYS as _THRUSTER_MODEL_KEYS
+from rda_core.thrusters.vehicle_file import validate as _thruster_models
 
 SCHEMA_VERSION = 1
 ADDED_MASS_KEYS = ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")
@@ -176,6 +178,8 @@ SCHEMA = {
                               "(with thrust_curve; default [1])"),
         "dynamics_den": ("-", "denominator of G(s), descending powers of s, stable, G(0) = 1 "
                               "(with thrust_curve; default [1])"),
+        # thruster models and controllers (rda_core.thrusters.vehicle_file)
+        **_THRUSTER_MODEL_KEYS,
     },
 }
 
@@ -225,6 +229,8 @@ class VehicleParameters:
     gain: float
     actuated_dofs: tuple
     data: dict
+    #: the validated thruster models (:func:`rda_core.thrusters.vehicle_file.validate`), None without ``model``
+    thruster_spec: dict | None = None
 
     @property
     def thruster_model(self):
@@ -653,7 +659,8 @@ def _thrusters(data):
         raise VehicleFileError("thrusters.actuated_dofs",
                                f"T cannot produce independent forces in {dofs} (rank of those rows < {len(idx)}); "
                                f"DOFs it can control independently: {independent_dofs(T)!r}")
-    return T, tuple(names), f_min, f_max, tc, gain, tuple(dofs)
+    spec = _thruster_models(t, names, curve_range is not None)
+    return T, tuple(names), f_min, f_max, tc, gain, tuple(dofs), spec
 
 
 def independent_dofs(T):
@@ -708,12 +715,12 @@ def parse(data, source="<dict>"):
     W, B, r_B = _hydrostatics(data, mass, rho, g)
     M_A = _added_mass(data)
     D_lin, D_quad = _damping(data)
-    T, names, f_min, f_max, tc, gain, dofs = _thrusters(data)
+    T, names, f_min, f_max, tc, gain, dofs, spec = _thrusters(data)
     params = VehicleParameters(
         name=name, description=description, mass=mass, r_G=r_G, I_g=I_g, M_A=M_A,
         D_lin=D_lin, D_quad=D_quad, W=W, B=B, r_B=r_B, rho=rho, g=g, T=T,
         thruster_names=names, f_min=f_min, f_max=f_max, time_constant=tc, gain=gain,
-        actuated_dofs=dofs, data=data)
+        actuated_dofs=dofs, data=data, thruster_spec=spec)
     M = rigid_body_mass_matrix(mass, r_G, I_g) + M_A
     if not np.all(np.isfinite(M)) or not _is_spd(M):
         raise VehicleFileError("added_mass", "M = M_RB + M_A is not positive-definite")

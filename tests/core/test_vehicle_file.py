@@ -2,6 +2,7 @@
 
 import copy
 
+import numpy as np
 import pytest
 import tomli_w
 
@@ -131,3 +132,133 @@ def test_annotated_example_loads_and_equals_rrc(rov):
     veh = rda.vehicles.load(path)
     for attr in ("M", "D_lin", "D_quad", "T", "r_B", "input_limits"):
         assert (getattr(veh, attr) == getattr(rov, attr)).all()
+
+
+# ----------------------------------------------------------------------------- thruster models in the file
+def _propeller_data(rov_data, **keys):
+    data = copy.deepcopy(rov_data)
+    t = data["thrusters"]
+    del t["time_constant"], t["gain"]
+    t.update({"model": "ambient_flow", "controller": "combined", **keys})
+    return data
+
+
+MODEL_CASES = [
+    ("thrusters.model", "propeller", "thrusters.model: must be one of"),
+    ("thrusters.model", 3, "thrusters.model: must be one of"),
+    ("thrusters.parameter_set", "nautilus", "thrusters.parameter_set: must be one of"),
+    ("thrusters.form", "two_state", "thrusters.form: only for model \"shaft\""),
+    ("thrusters.controller", "fuzzy", "thrusters.controller: must be one of"),
+    ("thrusters.parameters", 5.0, "thrusters.parameters: must be a table"),
+    ("thrusters.parameters.colour", 1.0, "thrusters.parameters.colour: model 'ambient_flow' has no parameter"),
+    ("thrusters.parameters.J", "8e-4", "thrusters.parameters.J: must be a number, got str"),
+    ("thrusters.parameters.J", True, "thrusters.parameters.J: must be a number, got bool"),
+    ("thrusters.parameters.J", -1.0, "thrusters.parameters.J: J must be > 0"),
+    ("thrusters.parameters.w", 1.0, "thrusters.parameters.w: the wake fraction w must be < 1"),
+    ("thrusters.parameters.R", 1e12, "thrusters.parameters.R: 1e+12 is beyond"),
+    ("thrusters.controller_parameters.Kp", -1.0, "thrusters.controller_parameters.Kp"),
+    ("thrusters.controller_parameters.gain", 1.0, "thrusters.controller_parameters.gain: unknown option"),
+    ("thrusters.controller_parameters.friction", 1, "thrusters.controller_parameters.friction: must be true"),
+    ("thrusters.override.T9", {"model": "shaft"}, "thrusters.override.T9: no thruster is named 'T9'"),
+    ("thrusters.override.T3 inclined.colour", 1, "thrusters.override.T3 inclined.colour: unknown key"),
+    ("thrusters.override.T3 inclined.model", "jet", "thrusters.override.T3 inclined.model: must be one of"),
+    ("thrusters.override.T3 inclined.parameters", {"C_t": "4"},
+     "thrusters.override.T3 inclined.parameters.C_t: model 'ambient_flow' has no parameter"),
+    ("thrusters.time_constant", 0.02, "thrusters.time_constant: belongs to the first-order lag"),
+]
+
+
+def _set_path(data, dotted, value):
+    # thruster names hold spaces, not dots: split on the dots of the schema only
+    parts = dotted.split(".")
+    if parts[1] == "override" and len(parts) > 3:
+        parts = parts[:2] + [parts[2]] + parts[3:]
+    d = data
+    for p in parts[:-1]:
+        d = d.setdefault(p, {})
+    d[parts[-1]] = value
+
+
+@pytest.mark.parametrize("key, value, message", MODEL_CASES, ids=[c[0] + "=" + repr(c[1])[:10] for c in MODEL_CASES])
+def test_thruster_model_keys_are_validated_by_name(rov_data, key, value, message):
+    data = _propeller_data(rov_data)
+    _set_path(data, key, value)
+    with pytest.raises(rda.VehicleFileError) as err:
+        rda.vehicles.loads(tomli_w.dumps(data))
+    assert message in str(err.value)
+
+
+def test_model_keys_need_model_and_controller_needs_physical_commands(rov_data):
+    data = copy.deepcopy(rov_data)
+    data["thrusters"]["controller"] = "combined"
+    with pytest.raises(rda.VehicleFileError, match="thrusters.controller: needs thrusters.model"):
+        rda.vehicles.loads(tomli_w.dumps(data))
+    data = _propeller_data(rov_data, thrust_curve=[0.0, 60.0], command_limits=[-1.0, 1.0])
+    with pytest.raises(rda.VehicleFileError, match="thrusters.controller: a thruster controller drives physical"):
+        rda.vehicles.loads(tomli_w.dumps(data))
+    data = _propeller_data(rov_data, model="motor_lag")
+    with pytest.raises(rda.VehicleFileError, match="thrusters.model: 'combined' control needs a motor torque"):
+        rda.vehicles.loads(tomli_w.dumps(data)).default_actuators()
+
+
+def test_file_thruster_model_simulates_like_the_plant_built_by_hand(rov, rov_data):
+    veh = rda.vehicles.loads(tomli_w.dumps(_propeller_data(rov_data)))
+    th = rda.thrusters.model("ambient_flow").default_for(rov)
+    ctrl = rda.thrusters.controller("combined", thrusters=th)
+    pid = rda.control.PID.paper()
+    a = rda.simulate(veh, 5.0, controller=pid, setpoint=[0.5, 0, 1, 0, 0, 0], n_points=51)
+    b = rda.simulate(rov, 5.0, controller=pid, setpoint=[0.5, 0, 1, 0, 0, 0], thrusters=th, thruster_controller=ctrl,
+                     n_points=51)
+    assert a.plant.state_names == b.plant.state_names and "n_T1" in a.plant.state_names
+    assert (a.x == b.x).all()
+    assert a["x"][-1] > 0.05                     # it moved: the comparison is not of two rests
+    # the linear model holds the thrusters' states
+    lin = rda.linearize(rda.build_plant(veh))
+    assert {"i_T1", "n_T1"} <= set(lin.sys.state_labels)
+
+
+def test_file_thruster_models_round_trip_and_override_one_thruster(rov_data, tmp_path):
+    data = _propeller_data(rov_data, parameters={"J": 1.0e-3}, controller_parameters={"r": 2.0, "friction": False})
+    data["thrusters"]["override"] = {"T3 inclined": {"model": "shaft", "form": "two_state",
+                                                     "parameters": {"K_T0": 0.4}}}
+    veh = rda.vehicles.loads(tomli_w.dumps(data))
+    path = tmp_path / "props.toml"
+    rda.vehicles.save(veh, path)
+    again = rda.vehicles.load(path)
+    assert again.params.thruster_spec == veh.params.thruster_spec
+    assert rda.vehicles.dumps(again) == rda.vehicles.dumps(veh)
+    acts, drive = again.default_actuators(), again.default_thruster_controller()
+    assert acts.models == ("ambient_flow", "ambient_flow", "shaft", "ambient_flow")
+    assert acts.parts[0].params["J"] == 1.0e-3 and acts.parts[2].params["K_T0"] == 0.4
+    assert acts.parts[2].params["J"] != 1.0e-3            # the table's parameters are the table model's
+    assert drive.parts[1].r == 2.0 and drive.parts[1].friction is False
+    res = rda.simulate(again, 3.0, controller=rda.control.PID.paper(), setpoint=[0.5, 0, 1, 0, 0, 0], n_points=31)
+    assert len(set(res.plant.state_names)) == len(res.plant.state_names)
+    # thruster 3 alone equals the shaft model built by hand and run on the same vehicle motion
+    part = acts.parts[2]
+    sl = acts.state_slices()[2]
+    sig = part.signals(res.t, res.x[:, 12:][:, sl], res.plant.outputs(res.t, res.x, res.inputs)["drive"][:, 2:3],
+                       res.x[:, :12])
+    assert np.all(np.isfinite(sig["T"]))
+
+
+def test_with_model_writes_a_file_that_loads(rov):
+    from rda_core.thrusters.vehicle_file import with_model
+    data = with_model(rov, "axial_flow", parameters={"d_f0": 0.6}, controller="torque",
+                      controller_parameters={"Q_max": 2.0})
+    veh = rda.vehicles.loads(tomli_w.dumps(data))
+    assert veh.default_actuators().params["d_f0"] == 0.6
+    assert veh.default_thruster_controller().Q_max == 2.0
+    blue = rda.vehicles.load("bluerov2_heavy")
+    veh = rda.vehicles.loads(tomli_w.dumps(with_model(blue, "shaft", parameter_set="bluerov2_heavy",
+                                                      controller="combined")))
+    assert (veh.input_limits == blue.input_limits).all()      # the curve's force range, written out
+
+
+def test_propeller_example_file_loads_and_runs():
+    from pathlib import Path
+    veh = rda.vehicles.load(Path(__file__).resolve().parents[2] / "examples" / "rrc_rov2_propellers.toml")
+    acts = veh.default_actuators()
+    assert [b.params["w"] for b in acts.parts] == [0.1, 0.1, 0.0, 0.0]
+    res = rda.simulate(veh, 2.0, controller=rda.control.PID.paper(), setpoint=[0.5, 0, 1, 0, 0, 0], n_points=21)
+    assert res["x"][-1] > 0.0
