@@ -28,9 +28,10 @@ pytestmark = pytest.mark.browser
 SIZES = ((1280, 800), (1440, 900), (1920, 1080))
 PROBE = (pathlib.Path(__file__).with_name("layout_probe.js")).read_text(encoding="utf-8")
 #: what to press so that the page shows results, and what shows that it has
-ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",)}
+ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",), "sweeps": ("Run sweep",)}
 READY = {"simulate": ".rda-run-summary[data-runs='1']", "analysis": ".rda-analysis-summary[data-runs='1']",
-         "designer": ".rda-design-results", "tuner": ".rda-tuner-summary", "about": "h1, h2, h3"}
+         "designer": ".rda-design-results", "tuner": ".rda-tuner-summary", "about": "h1, h2, h3",
+         "sweeps": ".rda-sweeps-summary[data-runs='1']"}
 #: tabs to open and measure too (a dynamic tab is rendered only when shown)
 TABS = {"analysis": ("Frequency response", "Coupling"), "tuner": ("Robustness",)}
 #: elements allowed to scroll horizontally (interactive grids with their own scroll bar)
