@@ -2,13 +2,16 @@
 
 A 20-frequency sweep of RRC ROV II surge (thruster command c_T1 to u, the default
 first-order thrusters), 5 settling and 10 measured cycles per point, omega = 0.01 .. 10
-rad/s: the batched compiled engine (all frequencies in one parallel fixed-step run)
-against a loop of solve_ivp runs (DOP853, rtol 1e-8), and the largest difference of the
-two.  Target: <= 5 s for the batched sweep.
+rad/s: the batched compiled engine (all frequencies in one parallel fixed-step run),
+median of 3 runs after a warm-up, against a loop of solve_ivp runs (DOP853, rtol 1e-8),
+and the largest difference of the two.  Target: <= 5 s for the batched sweep.  The
+machine's load (``uptime``) is printed with the figures.
 
     python benchmarks/bench_identification.py
 """
 
+import statistics
+import subprocess
 import time
 
 import numpy as np
@@ -16,10 +19,18 @@ import numpy as np
 import rda_core as rda
 
 
+def uptime():
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return "uptime not available"
+
+
 def main():
     rov = rda.vehicles.load("rrc_rov2")
     omega = np.logspace(-2, 1, 20)
     kw = dict(input="c_T1", output="u", omega=omega, amplitude=5.0, settle_cycles=5, cycles=10)
+    print(f"before: {uptime()}")
     t0 = time.perf_counter()
     rda.identification.frequency_response(rov, **dict(kw, omega=[1.0], settle_cycles=0, cycles=1))
     warm = time.perf_counter() - t0
@@ -29,8 +40,9 @@ def main():
         fra = rda.identification.frequency_response(rov, **kw)
         times.append(time.perf_counter() - t0)
     print(f"warm-up (imports, kernel load or compile): {warm:.2f} s")
-    print(f"batched sweep, 20 frequencies x (5 + 10) cycles: best {min(times):.3f} s, "
+    print(f"batched sweep, 20 frequencies x (5 + 10) cycles: median {statistics.median(times):.3f} s, "
           f"runs {', '.join(f'{t:.3f}' for t in times)} s (target <= 5 s)")
+    print(f"after: {uptime()}")
     t0 = time.perf_counter()
     ref = rda.identification.frequency_response(rov, engine="solve_ivp", rtol=1e-8, **kw)
     loop = time.perf_counter() - t0

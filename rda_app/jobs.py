@@ -66,7 +66,7 @@ LOG = logging.getLogger("rda_app")
 #: spawn calls "init_main_from_path"); under ``panel serve`` that script is
 #: Panel's launcher, so "panel.command" is preloaded to make it instant
 #: (otherwise 1.5 s per run).
-PRELOAD = ["panel.command", "rda_app.runner"]
+PRELOAD = ["panel.command", "rda_app.runner", "rda_app.preload"]  # rda_app.preload: library plants warm
 #: seconds a cancelled worker gets to stop by itself before it is terminated
 CANCEL_GRACE = 2.0
 #: niceness added to every worker (the server's event loop keeps priority)

@@ -49,6 +49,7 @@ class TextFileInput(JSComponent):
     label = param.String(default="Upload a file")
     accept = param.String(default="")
     max_bytes = param.Integer(default=MAX_UPLOAD_BYTES)
+    what = param.String(default="vehicle files", doc="What the size limit names in the refusal.")
     upload = param.Dict(default=None, allow_None=True)
     refused = param.Dict(default=None, allow_None=True)
     serial = param.Integer(default=0, doc="Files chosen so far (set by the browser).")
@@ -88,7 +89,7 @@ export function render({ model, el }) {
     const serial = model.serial + 1;
     model.serial = serial;
     if (file.size > model.max_bytes) {
-      refuse(serial, file, `too large (${kb(file.size)}; vehicle files are limited to ${kb(model.max_bytes)})`);
+      refuse(serial, file, `too large (${kb(file.size)}; ${model.what} are limited to ${kb(model.max_bytes)})`);
       return;
     }
     note.textContent = `Reading ${file.name} (${kb(file.size)})...`;

@@ -36,7 +36,7 @@ Integration (engines)
   (:mod:`rda_core.identification._kernel`): ETDRK4, exact on the blocks'
   diagonal linear part (thruster lags, diagonal damping), classical RK4 on
   the rest, with each frequency's own step ``h_k = T_k / (M m_k)``: at least
-  ``MIN_STEPS_PER_PERIOD`` (256) steps per period and ``h_k <= h_max``,
+  ``MIN_STEPS_PER_PERIOD`` (1024) steps per period and ``h_k <= h_max``,
   ``h_max = min(max_step, 0.1 / rho)`` with ``rho`` the spectral radius of the
   non-diagonal part of the Jacobian at the operating point.  For a linear
   system the error of the response is then below 1e-7 (tested against the
@@ -139,6 +139,20 @@ def _signal_map(plant):
         for i, n in enumerate(TAU_NAMES):
             out.setdefault(n, ("tau", i))
     return {k: v for k, v in out.items() if k not in states}
+
+
+def measurable_outputs(plant):
+    """The outputs :func:`frequency_response` can measure on a plant: its states, then its signals.
+
+    Parameters
+    ----------
+    plant : rda_core.model.Plant  (e.g. ``rda.build_plant(vehicle)``)
+
+    Returns
+    -------
+    list of str
+    """
+    return list(plant.state_names) + list(_signal_map(plant))
 
 
 def _operating_point(plant, x0, u0):
@@ -569,4 +583,4 @@ def _run_solve_ivp(plant, w, T, settle, n_cyc, M, x0, u0, jin, amp, lo, hi, dead
     return REC
 
 
-__all__ = ["frequency_response", "FrequencyAnalysis", "CorrelatorTrace", "MIN_STEPS_PER_PERIOD"]
+__all__ = ["frequency_response", "FrequencyAnalysis", "CorrelatorTrace", "measurable_outputs", "MIN_STEPS_PER_PERIOD"]

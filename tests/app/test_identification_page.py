@@ -55,3 +55,117 @@ def test_bad_settings_are_named_and_nothing_runs(field, value, words):
     assert page.runs == 0 and not page.running
     assert words in page.alert.text, page.alert.text
     assert page.source.data["w"] == []
+
+
+# ----------------------------------------------------------------------------- distortion, repeats, fit
+def test_saturation_shows_its_describing_function_and_the_fit():
+    page = short_page(saturation=2.0, repeats=3, noise=1e-4, n_poles=1, trace_point=2)
+    asyncio.run(page.run())
+    assert page.runs == 1 and not page.alert.visible, page.alert.text
+    N = rda.identification.saturation_df(5.0, 2.0)
+    assert f"N(A) = {N:.4g}" in page.notes.object
+    data = page.source.data
+    # the dashed line is N(A) times the model, and it is shown
+    np.testing.assert_allclose(data["gp"], data["gl"] + 20 * np.log10(N), atol=1e-9)
+    assert page._renderers["gp"].visible and page._renderers["gf"].visible
+    assert np.all(np.asarray(data["ghi"]) > np.asarray(data["gm"]))         # 95 % bars from the 3 seeds
+    assert np.all(np.isfinite(data["gf"])) and "Fitted transfer function" in page.notes.object
+    # the points and the traces (point 2's, the first seed's) are the core's
+    fra = rda.identification.frequency_response(
+        rda.vehicles.load("rrc_rov2"), input="c_T1", output="u", omega=np.logspace(-1, 0, 3), amplitude=5.0,
+        settle_cycles=1, cycles=2, noise=1e-4, seed=0, saturation=2.0, repeats=3, trace_point=1)
+    np.testing.assert_allclose(data["re_m"] + 1j * np.asarray(data["im_m"]), fra.response, rtol=1e-9, atol=1e-12)
+    tr = page.trace_source.data
+    np.testing.assert_allclose(tr["R"], fra.trace().R, rtol=1e-9, atol=1e-12)
+    assert tr["R"][-1] == pytest.approx(fra.samples[0, 1].real, abs=1e-12)
+    assert tr["I"][-1] == pytest.approx(fra.samples[0, 1].imag, abs=1e-12)
+    csv = page._csv().getvalue()
+    assert csv.startswith("omega [rad/s],") and "fit gain [dB]" in csv.splitlines()[0]
+    assert len(csv.strip().splitlines()) == 1 + SHORT["n_w"]
+    # measured input: the describing function is divided out, the dashed line hidden
+    saturated = np.asarray(data["gm"])
+    page.measured_input.value = True
+    asyncio.run(page.run())
+    assert page.runs == 2 and not page._renderers["gp"].visible and "divides its describing" in page.notes.object
+    np.testing.assert_allclose(page.source.data["gm"] - saturated, -20 * np.log10(N), atol=0.2)
+
+
+# ----------------------------------------------------------------------------- damping fit
+def _fit(panel):
+    asyncio.run(panel.fit())
+    return panel
+
+
+def test_damping_fit_of_simulated_runs_recovers_the_vehicles_values():
+    page = IdentificationPage()
+    panel = page.damping
+    panel.dof.value = "u"
+    _fit(panel)
+    assert panel.fits == 1 and not panel.job.message.visible, panel.job.message.text
+    rows = {r["coefficient"]: r for r in panel.part["rows"]}
+    assert set(rows) == {"X_u", "X_uu", "mass"}
+    for name, true in (("X_u", -252.98), ("X_uu", -423.0), ("mass", 113.8)):
+        assert rows[name]["true"] == true
+        assert rows[name]["value"] == pytest.approx(true, rel=0.01)
+        assert rows[name]["ci95 low"] < rows[name]["value"] < rows[name]["ci95 high"]
+    src = panel.residual_source.data
+    assert panel.residual_source.name == "rda-ident-residuals" and len(src["residual"]) == panel.part["windows"]
+    assert set(src["run"]) == {0, 1, 2, 3}            # three steps and a free decay
+    fit_csv = panel._fit_csv().getvalue()
+    assert fit_csv.splitlines()[0].startswith("coefficient,value,std,ci95 low,ci95 high,true")
+    log_csv = panel._log_csv().getvalue()
+    assert log_csv.splitlines()[0] == "run,t [s],u [m/s],X [N]"
+    # the simulated runs, uploaded back with the vehicle's mass, give the same damping
+    panel.source_select.value = "upload"
+    panel.upload.upload = {"serial": 1, "filename": "runs.csv", "size": len(log_csv), "text": log_csv}
+    panel.mass_mode.value = "vehicle"
+    _fit(panel)
+    assert panel.fits == 2, panel.job.message.text
+    rows = {r["coefficient"]: r for r in panel.part["rows"]}
+    assert set(rows) == {"X_u", "X_uu"}
+    assert rows["X_u"]["value"] == pytest.approx(-252.98, rel=0.01)
+    assert "runs.csv" in panel.summary.object
+
+
+HOSTILE = {
+    "binary.csv": ("\x00\x01\x02\x03PK" * 100, "no column 't'"),
+    "nan.csv": ("t,u,X\n0,0,1\n0.1,nan,1\n0.2,0.1,1\n", "column 'u', row 2"),
+    "script.csv": ("t,<script>alert(1)</script>,X\n0,0,1\n", "no column 'u'"),
+    "units.csv": ("t [s],u [km/h],X [N]\n0,0,1\n", "unit 'km/h'"),
+    "twice.csv": ("t,u,u [m/s],X\n0,0,0,1\n", "both name 'u'"),
+    "empty.csv": ("", "cannot read"),
+}
+
+
+@pytest.mark.parametrize("name", list(HOSTILE))
+def test_hostile_uploads_get_a_message(name):
+    text, words = HOSTILE[name]
+    page = IdentificationPage()
+    panel = page.damping
+    panel.source_select.value = "upload"
+    panel.upload.upload = {"serial": 1, "filename": f"<b>{name}</b>", "size": len(text), "text": text}
+    assert "&lt;b&gt;" in panel.upload_status.pane.object             # the file name is shown as text
+    _fit(panel)
+    assert panel.fits == 0
+    message = panel.job.message
+    assert message.visible and words in message.text and "internal error" not in message.text, message.text
+    assert "<script>" not in message.pane.object and "<b>" not in message.pane.object
+
+
+def test_huge_upload_and_bad_settings_are_refused_before_any_work():
+    page = IdentificationPage()
+    panel = page.damping
+    panel.source_select.value = "upload"
+    huge = "t,u,X\n" + "0,0,0\n" * 60_000
+    panel.upload.upload = {"serial": 1, "filename": "huge.csv", "size": len(huge), "text": huge}
+    assert "too large" in panel.upload_status.text
+    _fit(panel)
+    assert "upload a file first" in panel.job.message.text
+    panel.source_select.value = "simulation"
+    panel.forces.value = "10, ten"
+    _fit(panel)
+    assert "item 2 ('ten') is not a number" in panel.job.message.text and panel.fits == 0
+    panel.forces.value = ""
+    panel.dt.value = 2.0
+    _fit(panel)
+    assert "Sampling interval [s]: must be between" in panel.job.message.text and panel.fits == 0
