@@ -1,7 +1,8 @@
 # RDA classroom image: the Panel app on port 5006.
 #   docker build -t rda .
 #   docker run --rm --read-only --tmpfs /tmp -p 5006:5006 -e BOKEH_ALLOW_WS_ORIGIN=localhost:5006 rda
-# See README.md, section "Classroom with Docker" (origins, a password, limits, a read-only root).
+# See README.md, section "Classroom with Docker" (origins, a password, limits, a read-only root);
+# with a Dask scheduler and two workers: docker compose -f docker/compose.yaml up.
 #
 # The base image is a tag, not a digest: a digest can only be read from the registry, which the
 # machines this file is written and tested on cannot reach. To pin it, read the digest where the
@@ -22,15 +23,18 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     MPLCONFIGDIR=/tmp/matplotlib \
     NUMBA_CACHE_DIR=/tmp/numba-cache \
     RDA_CACHE_DIR=/tmp/rda-kernels \
+    DASK_CONFIG=/tmp/dask-config \
+    DASK_TEMPORARY_DIRECTORY=/tmp/dask \
     BOKEH_ALLOW_WS_ORIGIN=localhost:5006,127.0.0.1:5006
 
 WORKDIR /app
 
-# Dependencies first, so code changes reuse this layer: pyproject.toml's [project] dependencies,
-# pinned by the lock file CI tests with (docker/constraints.txt), wheels only.
+# Dependencies first, so code changes reuse this layer: pyproject.toml's [project] dependencies and
+# its "scale" extra (dask.distributed and pyarrow: the same image runs the Dask scheduler and workers
+# of docker/compose.yaml), pinned by the lock file CI tests with (docker/constraints.txt), wheels only.
 COPY docker/constraints.txt /app/docker/constraints.txt
 COPY pyproject.toml /app/pyproject.toml
-RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('/app/pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
+RUN python -c "import tomllib; p = tomllib.load(open('/app/pyproject.toml', 'rb'))['project']; print('\n'.join(p['dependencies'] + p['optional-dependencies']['scale']))" > /tmp/requirements.txt \
     && pip install --no-cache-dir --only-binary=:all: -c /app/docker/constraints.txt -r /tmp/requirements.txt \
     && rm /tmp/requirements.txt
 

@@ -91,12 +91,13 @@ def test_writable_paths_are_all_under_tmp(commands):
 
 
 def test_the_install_step_reads_pyprojects_dependencies(commands, tmp_path):
-    """The RUN line's requirement list is exactly pyproject.toml's [project] dependencies."""
+    """The RUN line's requirement list is exactly pyproject.toml's [project] dependencies and its "scale"
+    extra (the Dask scheduler and workers of docker/compose.yaml run the same image)."""
     run = next(c for c in commands if c.cmd.upper() == "RUN" and "pip install" in c.value[0]).value[0]
     code = shlex.split(run.split(">")[0])[2].replace("/app/pyproject.toml", str(REPO / "pyproject.toml"))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    deps = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
-    assert out.split("\n")[:-1] == deps
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    assert out.split("\n")[:-1] == project["dependencies"] + project["optional-dependencies"]["scale"]
 
 
 def test_healthcheck_probes_liveness_with_python(commands):
@@ -354,3 +355,96 @@ def test_read_only_root_runs_jobs(read_only_server, browser):
         context.close()
     log = read_only_server.log()
     assert "Read-only file system" not in log and "Traceback" not in log, log[-3000:]
+
+
+# ---------------------------------------------------------------------- docker compose: the app + Dask
+COMPOSE = REPO / "docker" / "compose.yaml"
+
+
+@pytest.fixture(scope="module")
+def compose():
+    yaml = pytest.importorskip("yaml")
+    return yaml.safe_load(COMPOSE.read_text(encoding="utf-8"))
+
+
+def _address(entrypoint):
+    return next(a for a in entrypoint if a.startswith("tcp://"))
+
+
+def test_compose_runs_the_image_as_app_scheduler_and_two_workers(compose):
+    """docker/compose.yaml: the same image three ways, every container read-only with a tmpfs /tmp."""
+    services = compose["services"]
+    assert set(services) == {"app", "scheduler", "worker"}
+    for name, svc in services.items():
+        assert svc["image"] == "rda", name
+        assert svc["read_only"] is True and "/tmp" in svc["tmpfs"], name
+    assert (COMPOSE.parent / services["app"]["build"]["context"] / "Dockerfile").resolve() == DOCKERFILE
+    sched, worker, app = services["scheduler"], services["worker"], services["app"]
+    assert sched["entrypoint"][:2] == ["dask", "scheduler"]
+    port = sched["entrypoint"][sched["entrypoint"].index("--port") + 1]
+    assert worker["entrypoint"][:2] == ["dask", "worker"] and worker["deploy"]["replicas"] == 2
+    assert _address(worker["entrypoint"]) == f"tcp://scheduler:{port}"
+    assert app["environment"]["RDA_DASK_SCHEDULER"] == f"tcp://scheduler:{port}"
+    assert "entrypoint" not in app and app["ports"] == ["5006:5006"]          # the image's ENTRYPOINT
+    # Dask's own files go below /tmp too (the image's ENV)
+    env = _image_env(dockerfile.parse_file(str(DOCKERFILE)))
+    assert env["DASK_CONFIG"].startswith("/tmp/") and env["DASK_TEMPORARY_DIRECTORY"].startswith("/tmp/")
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    assert "docker compose -f docker/compose.yaml up" in readme
+
+
+def test_compose_config_is_valid_where_docker_compose_runs():
+    docker = shutil.which("docker")
+    probe = subprocess.run([docker, "compose", "version"], capture_output=True, text=True) if docker else None
+    if probe is None or probe.returncode != 0:
+        pytest.skip("no 'docker compose' here; the structure is checked by the test above")
+    out = subprocess.run([docker, "compose", "-f", str(COMPOSE), "config", "--quiet"], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+
+
+def test_compose_scheduler_and_workers_run_a_sweep(compose, tmp_path):
+    """The compose file's scheduler and worker commands, run here with the image's environment on a free
+    port: two workers join, and a Monte Carlo on them equals the one in this process."""
+    import numpy as np
+
+    import rda_core as rda
+    env = {**os.environ, **_image_env(dockerfile.parse_file(str(DOCKERFILE))), "PYTHONPATH": str(REPO)}
+    env.update({k: str(tmp_path / v.removeprefix("/tmp/")) for k, v in env.items()
+                if k in ("DASK_CONFIG", "DASK_TEMPORARY_DIRECTORY")})
+    env.update({k: str(v) for k, v in compose["services"]["worker"]["environment"].items()})
+    port = free_port()
+    sched = list(compose["services"]["scheduler"]["entrypoint"])
+    sched[sched.index("--port") + 1] = str(port)
+    sched[sched.index("--host") + 1] = "127.0.0.1"
+    worker = [f"tcp://127.0.0.1:{port}" if a.startswith("tcp://") else a
+              for a in compose["services"]["worker"]["entrypoint"]]
+    worker[worker.index("--local-directory") + 1] = str(tmp_path / "dask-worker")
+    dask_cli = str(pathlib.Path(sys.executable).with_name("dask"))
+    log = open(tmp_path / "dask.log", "w")
+    procs = [subprocess.Popen([dask_cli, *sched[1:]], env=env, cwd=tmp_path, stdout=log, stderr=log,
+                              start_new_session=True)]
+    try:
+        for _ in range(compose["services"]["worker"]["deploy"]["replicas"]):
+            procs.append(subprocess.Popen([dask_cli, *worker[1:]], env=env, cwd=tmp_path, stdout=log,
+                                          stderr=log, start_new_session=True))
+        import distributed
+        with distributed.Client(f"tcp://127.0.0.1:{port}", timeout="60s") as client:
+            client.wait_for_workers(2, timeout=120)
+            rov = rda.vehicles.load("rrc_rov2")
+            kw = dict(seed=4, nominal=False, n_points=21)
+            remote = rda.robustness.monte_carlo(rov, rda.control.PID.paper(), 10.0, 40, executor=client,
+                                                chunk_size=10, **kw)
+            here = rda.robustness.monte_carlo(rov, rda.control.PID.paper(), 10.0, 40, **kw)
+            np.testing.assert_array_equal(remote.x, here.x)
+            assert len(client.scheduler_info()["workers"]) == 2
+    finally:
+        for p in procs:
+            os.killpg(p.pid, 15)
+        for p in procs:
+            try:
+                p.wait(20)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, 9)
+                p.wait(5)
+        log.close()
