@@ -32,6 +32,7 @@ PAGES = (
     PageSpec("pipeline", "Pipeline", "rda_app.pages.pipeline:PipelinePage"),
     PageSpec("pilot", "Pilot", "rda_app.pages.pilot:PilotPage"),
     PageSpec("sweeps", "Sweeps", "rda_app.pages.sweeps:SweepsPage"),
+    PageSpec("scope", "Scope", "rda_app.pages.scope:ScopePage"),
     PageSpec("about", "About", "rda_app.pages.about:AboutPage"),
 )
 
