@@ -114,8 +114,9 @@ class DampingPanel(pn.viewable.Viewer):
         self.source_select = pn.widgets.Select(label="Runs", options=SOURCES, value="simulation",
                                                css_classes=["rda-ident-dsource"])
         self.dof = pn.widgets.Select(label="DOF", options=list(DOFS), value="u", css_classes=["rda-ident-ddof"])
-        self.forces = pn.widgets.TextInput(label="Step forces [N or N m], comma separated (blank: the vehicle's)",
-                                           value="", css_classes=["rda-ident-forces"])
+        self.forces = pn.widgets.TextInput(label="Step forces [N or N m] (blank: 3 defaults)",
+                                           value="", placeholder="e.g. 20, 60, -40",
+                                           css_classes=["rda-ident-forces"])
         self.decay = pn.widgets.FloatInput(label="Free-decay start speed [m/s or rad/s] (0: none)", value=0.5,
                                            css_classes=["rda-ident-decay"])
         self.duration = pn.widgets.FloatInput(label="Run length [s]", value=5.0, start=0.1, end=600.0,

@@ -1,5 +1,6 @@
 """Issue 15: the frequency response analyser, the comparison with rda.linearize and the fits."""
 
+import io
 import re
 import subprocess
 import sys
@@ -260,6 +261,74 @@ def test_damping_fit_errors():
         ident.fit_damping(runs, dof="u", force="Y")
     with pytest.raises(ConfigurationError, match="forced motion"):
         ident.fit_damping(runs[3], dof="u", force=0.0)
+
+
+def test_damping_runs_of_a_vehicle_recover_its_own_values():
+    rov = rda.vehicles.load("rrc_rov2")
+    for dof in ("u", "r"):
+        true = ident.vehicle_damping(rov, dof)
+        log = ident.damping_runs(rov, dof, duration=4.0)
+        assert sorted(set(log["run"])) == [1, 2, 3, 4]                  # three steps and a free decay
+        fit = ident.fit_damping(log, dof=dof)
+        assert fit.runs == 4 and fit.window_run.max() == 3 and fit.window_time.size == fit.n_windows
+        for name, value in true.items():
+            assert fit.values[name] == pytest.approx(value, rel=0.01), (dof, name)
+            lo, hi = fit.ci95[name]
+            assert lo < fit.values[name] < hi
+    assert true == {"N_r": -71.11, "N_rr": -62.0, "mass": 15.82}
+    rows = fit.rows(true)
+    assert [r["coefficient"] for r in rows] == ["N_r", "N_rr", "mass"] and abs(rows[0]["error [%]"]) < 1
+    # noise widens the intervals; the seed reproduces the log
+    noisy = ident.damping_runs(rov, "u", duration=4.0, noise=0.01, seed=1)
+    assert noisy.equals(ident.damping_runs(rov, "u", duration=4.0, noise=0.01, seed=1))
+    clean = ident.fit_damping(ident.damping_runs(rov, "u", duration=4.0), dof="u", mass=113.8)
+    rough = ident.fit_damping(noisy, dof="u", mass=113.8)
+    assert rough.std["X_u"] > 10 * clean.std["X_u"]
+    with pytest.raises(ConfigurationError, match="vehicle"):
+        ident.vehicle_damping(rda.vehicles.load("dsrv"), "u")
+    with pytest.raises(ConfigurationError, match="dt"):
+        ident.damping_runs(rov, "u", duration=1.0, dt=0.5)
+
+
+def test_log_columns_variants_and_refusals():
+    runs = _surge_runs()
+    table = pd.concat([df.assign(run=k) for k, df in enumerate(runs)], ignore_index=True)
+    base = ident.fit_damping(runs, dof="u")
+    one_file = ident.fit_damping(io.StringIO(table.to_csv(index=False)), dof="u")      # a run column
+    assert one_file.values == pytest.approx(base.values, rel=1e-12) and one_file.runs == 4
+    # accepted variants: time, units in parentheses, no units, spaces after the commas
+    text = table.rename(columns={"t [s]": "time (s)", "u [m/s]": "u (m s^-1)", "X [N]": "X"}).to_csv(index=False)
+    variant = ident.fit_damping(io.StringIO(text.replace(",", ", ")), dof="u")
+    assert variant.values == pytest.approx(base.values, rel=1e-9)
+    bad = {"t [s],u [km/h],X [N]\n0,0,1\n1,0,1\n": r"column 'u \[km/h\]' has the unit 'km/h'",
+           "t,time,u,X\n0,0,0,1\n1,1,0,1\n": "columns 't' and 'time' both name 't'",
+           "t,U,X\n0,0,1\n1,0,1\n": "no column 'u'",
+           "t,u,X\n0,0,1\n1,abc,1\n2,0,1\n": "column 'u', row 2: 'abc' is not a finite number",
+           "t,u,X\n0,0,1\n1,,1\n2,0,1\n": "column 'u', row 2",
+           "t,u,X\n0,0,1\n0,0,1\n": "must increase",
+           "": "cannot read",
+           'a,b\n"1,2\n': "cannot read"}
+    for text, words in bad.items():
+        with pytest.raises(ConfigurationError, match=words):
+            ident.fit_damping(io.StringIO(text), dof="u")
+    with pytest.raises(ConfigurationError, match="no such file"):
+        ident.read_log("/nonexistent/log.csv")
+
+
+def test_sweep_progress_and_cancel():
+    import threading
+    m = SecondOrder()
+    seen = []
+    ident.frequency_response(m, input="f", output="x", omega=[0.5, 1.0, 2.0], amplitude=1.0, cycles=2,
+                             progress=seen.append)
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) >= 3
+    stop = threading.Event()
+    stop.set()
+    with pytest.raises(rda.SimulationCancelled):
+        ident.frequency_response(m, input="f", output="x", omega=[0.5, 1.0], amplitude=1.0, cancel=stop)
+    with pytest.raises(rda.SimulationCancelled):
+        ident.frequency_response(rda.vehicles.load("rrc_rov2"), input="c_T1", output="u", omega=[0.5, 1.0],
+                                 amplitude=1.0, cancel=stop)
 
 
 # ----------------------------------------------------------------------------- arguments

@@ -73,3 +73,52 @@ def test_screenshots(ident, width):
     page.set_viewport_size({"width": width, "height": 1200})
     short_sweep(page, 1)
     shot(page, f"identification-{width}")
+
+
+def residuals(page):
+    return page.evaluate("() => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-residuals');"
+                         " return s && s.data.residual ? Array.from(s.data.residual) : null }")
+
+
+def damping_fit(page, fits):
+    page.locator(".rda-ident-damping-run button").first.click()
+    page.locator(f".rda-ident-damping-summary[data-fits='{fits}']").wait_for(timeout=180_000)
+
+
+def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, tmp_path):
+    page = ident
+    page.locator(".bk-tab", has_text="Damping fit").first.click()
+    damping_fit(page, 1)
+    rov = rda.vehicles.load("rrc_rov2")
+    fit = rda.identification.fit_damping(rda.identification.damping_runs(rov, "u"), dof="u")
+    page.wait_for_function("(n) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-residuals');"
+                           " return s && s.data.residual && s.data.residual.length === n }", arg=fit.n_windows,
+                           timeout=60_000)
+    np.testing.assert_allclose(residuals(page), fit.residuals, rtol=1e-9, atol=1e-12)
+    for text in ("X_uu", "true value", "ci95 low"):
+        page.locator(".rda-ident-damping-table").get_by_text(text, exact=True).first.wait_for(timeout=30_000)
+    # a CSV with a script for a column name: a message naming the missing column, the script shown as text
+    path = tmp_path / "hostile.csv"
+    path.write_text("t [s],<img src=x onerror=alert(1)>,X [N]\n0,0,1\n0.1,0,1\n", encoding="utf-8")
+    page.locator(".rda-ident-dsource select").first.select_option(label="Uploaded CSV log")
+    page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(path))
+    page.locator(".rda-ident-upload-status").get_by_text("hostile.csv", exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-ident-damping-run button").first.click()
+    page.locator(".rda-ident-damping-error").get_by_text("no column 'u'", exact=False).wait_for(timeout=120_000)
+    assert page.locator("img[src=x]").count() == 0
+    assert page.locator(".rda-ident-damping-summary[data-fits='1']").count() == 1
+    # a file above the limit is refused in the browser, nothing is sent
+    big = tmp_path / "big.csv"
+    big.write_text("t,u,X\n" + "0,0,0\n" * 60_000, encoding="utf-8")
+    page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(big))
+    page.locator(".rda-ident-upload-status").get_by_text("logged runs are limited to", exact=False).wait_for(
+        timeout=30_000)
+
+
+@pytest.mark.parametrize("width", [1280, 1920])
+def test_damping_screenshots(ident, width):
+    page = ident
+    page.set_viewport_size({"width": width, "height": 1200})
+    page.locator(".bk-tab", has_text="Damping fit").first.click()
+    damping_fit(page, 1)
+    shot(page, f"identification-damping-{width}")
