@@ -17,6 +17,7 @@ import time
 
 import panel as pn
 import param
+from bokeh.models import Div
 
 import rda_core as rda
 from rda_app.components.errors import describe
@@ -26,7 +27,10 @@ from rda_app.components.text import Message, esc
 from rda_app.document import with_document_lock
 from rda_core.piloting import DEFAULT_TICK, Assists, PilotSimulator, RealTimeClock
 
-LOG = logging.getLogger("rda_app")
+#: the page's own logger at INFO: `panel serve` leaves the root logger at WARNING, and a session's
+#: simulation starting and stopping belongs in the server log
+LOG = logging.getLogger("rda_app.pilot")
+LOG.setLevel(logging.INFO)
 #: real-time multiples offered
 REAL_TIME = {"0.25 x": 0.25, "0.5 x": 0.5, "1 x (real time)": 1.0, "2 x": 2.0, "5 x": 5.0, "10 x": 10.0}
 CONTROLLERS = ("PID", "NonlinearPID")
@@ -104,8 +108,10 @@ class PilotPage(pn.viewable.Viewer):
         self.reset_button = pn.widgets.Button(label="Reset", css_classes=["rda-pilot-reset"], width=110)
         self.input = PilotInput(sizing_mode="stretch_width")
         self.message = Message(css_classes=["rda-pilot-message"])
-        self.readout = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[READOUT_CSS],
-                                    css_classes=["rda-pilot-readouts"])
+        # a Bokeh Div, not an HTML pane: its text goes out with the plots' streams, at every tick
+        self.readout_div = Div(text="", sizing_mode="stretch_width", stylesheets=[READOUT_CSS],
+                               css_classes=["rda-pilot-readouts"])
+        self.readout = pn.pane.Bokeh(self.readout_div, sizing_mode="stretch_width")
         self.clock = RealTimeClock(DEFAULT_TICK)
         self.sim = None
         self.plots = None
@@ -212,8 +218,10 @@ class PilotPage(pn.viewable.Viewer):
         self.start.label = "Pause" if on else "Start"
         if on:
             self.clock.restart(None)
-            if self._callback is None and pn.state.curdoc is not None and pn.state.curdoc.session_context:
+            doc = pn.state.curdoc
+            if self._callback is None and doc is not None and doc.session_context is not None:
                 self._callback = pn.state.add_periodic_callback(self._on_period, period=int(DEFAULT_TICK * 1000))
+                LOG.info("pilot simulation running: session %s", doc.session_context.id)
         elif self._callback is not None:
             self._callback.stop()
             self._callback = None
@@ -292,7 +300,7 @@ class PilotPage(pn.viewable.Viewer):
             rows.insert(4, ("cross-track", f"{s['cross_track']:.2f} m"))
         body = "".join(f"<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>" for k, v in rows)
         held_at = " ".join(f"{k}={v!r}" for k, v in sim.held.items())
-        self.readout.object = (f'<table class="rda-pilot-readout" data-t="{sim.t!r}" data-ticks="{self.ticks}" '
+        self.readout_div.text = (f'<table class="rda-pilot-readout" data-t="{sim.t!r}" data-ticks="{self.ticks}" '
                                f'data-rt="{rt!r}" data-held="{esc(held_at)}" data-running="{int(self.running)}">'
                                f'{body}</table>')
 

@@ -1,0 +1,81 @@
+"""Pilot page in a real browser: scripted key presses fly the vehicle; releasing them, station keeping
+holds it where it was; closing the tab stops the session's simulation (the server says so in its log)."""
+
+import time
+
+import pytest
+from conftest import Checked
+
+pytestmark = pytest.mark.browser
+
+LAST_JS = """([name, col]) => { const s = Bokeh.documents[0].get_model_by_name(name);
+  const c = s && s.data[col]; return c && c.length ? c[c.length - 1] : null }"""
+ROWS_JS = """([n]) => { const s = Bokeh.documents[0].get_model_by_name("rda-pilot-track");
+  return s && s.data.t.length >= n }"""
+
+
+def last(page, col, source="rda-pilot-track"):
+    return page.evaluate(LAST_JS, [source, col])
+
+
+def wait_last(page, condition, timeout=60_000):
+    """Wait until ``condition`` (JS of ``d``, the track's and scope's last values) holds."""
+    page.wait_for_function(
+        "([cond]) => { const doc = Bokeh.documents[0];"
+        " const get = (n) => doc.get_model_by_name(n).data;"
+        " const tr = get('rda-pilot-track'), sc = get('rda-pilot-scope'); if (!tr.t.length) return false;"
+        " const d = {}; for (const [k, v] of Object.entries(tr)) d[k] = v[v.length - 1];"
+        " for (const [k, v] of Object.entries(sc)) d['scope_' + k] = v[v.length - 1];"
+        " return Function('d', 'return ' + cond)(d) }", arg=[condition], timeout=timeout)
+
+
+def start(page, real_time=None):
+    page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)      # the key listener is installed
+    if real_time:
+        page.locator(".rda-pilot-real-time select").select_option(label=real_time)
+    page.locator(".rda-pilot-start button").click()
+    page.wait_for_function(ROWS_JS, arg=[3], timeout=60_000)
+    page.locator(".rda-pilot-readouts").click()          # keys go to the page, not to a field
+
+
+def wait_held(page, dof):
+    """Wait until an assist holds ``dof``; the held set points ``{dof: value}`` [m, rad]."""
+    readout = page.locator(f".rda-pilot-readout[data-held*='{dof}=']")
+    readout.wait_for(state="attached", timeout=60_000)
+    text = readout.get_attribute("data-held")
+    return {k: float(v) for k, v in (item.split("=") for item in text.split())}
+
+
+def test_keys_fly_the_vehicle_and_station_keeping_holds_it(open_app):
+    page = open_app("?page=pilot")
+    start(page, "5 x")                                          # 5 s of simulation per second: a shorter test
+    assert abs(last(page, "north")) < 1e-3 and abs(last(page, "east")) < 1e-3
+    page.keyboard.down("KeyW")                                 # surge: bow north, so north grows
+    wait_last(page, "d.north > 0.3 && d.scope_d_surge === 1")
+    assert abs(last(page, "east")) < 0.01
+    page.keyboard.up("KeyW")
+    hold = wait_held(page, "x")
+    assert set(hold) == {"x", "y", "z", "psi"} and hold["x"] > 0.3
+    # it comes back to where the key was released (it overshoots: the set point is taken while moving), and stops
+    wait_last(page, f"Math.abs(d.north - {hold['x']!r}) < 0.02 && Math.abs(d.scope_u) < 0.002")
+    assert abs(last(page, "east") - hold["y"]) < 0.02
+    page.keyboard.down("KeyD")                                 # sway to starboard: east grows
+    wait_last(page, "d.east > 0.2 && d.scope_d_sway === 1")
+    page.keyboard.up("KeyD")
+    hold = wait_held(page, "y")
+    assert hold["y"] > 0.2
+    wait_last(page, f"Math.abs(d.east - {hold['y']!r}) < 0.02 && Math.abs(d.scope_v) < 0.002")
+
+
+def test_the_simulation_stops_when_the_tab_closes(browser, app_server):
+    context = browser.new_context(viewport={"width": 1500, "height": 1000})
+    checked = Checked(context.new_page())
+    page = checked.open(app_server.url + "app?page=pilot")
+    start(page)
+    before = app_server.log().count("pilot simulation paused: no browser connected")
+    context.close()
+    assert not checked.errors, "\n".join(checked.errors)
+    deadline = time.monotonic() + 60
+    while app_server.log().count("pilot simulation paused: no browser connected") == before:
+        assert time.monotonic() < deadline, "the pilot simulation did not stop after the tab closed"
+        time.sleep(0.1)                                         # polling the log for the event
