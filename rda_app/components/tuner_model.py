@@ -6,7 +6,8 @@
   against each gain's bounds (a bad gain is reported with the field named);
 * :func:`response`: one closed-loop run and its metrics
   (``rda.simulate`` and ``rda.control.metrics.response_metrics``);
-* :func:`tune_job`, :func:`monte_carlo_job`, :func:`worst_case_job`:
+* :func:`response_job` (the live response, from a :class:`ResponseSpec`),
+  :func:`tune_job`, :func:`monte_carlo_job`, :func:`worst_case_job`:
   generator targets for :class:`rda_app.jobs.Job` (they run in a worker
   process and yield picklable results).
 
@@ -14,6 +15,7 @@ numpy is used only to reshape results into plot columns (angles to degrees).
 """
 
 import math
+import time
 from typing import NamedTuple
 
 import numpy as np
@@ -59,12 +61,32 @@ def scored_dofs(result_or_names):
 
 
 class Response(NamedTuple):
-    """One run: the result, its plot columns and its metrics."""
+    """One run as the page shows it (picklable: it comes back from a worker process).
 
-    result: object
+    Attributes
+    ----------
+    data : dict
+        Plot columns (:func:`plot_columns`).
+    metrics : dict
+        ``rda.control.metrics.response_metrics`` of the scored DOFs.
+    seconds : float
+        Wall time of the simulation and its metrics [s].
+    samples : int
+        Output samples of the run.
+    t_end : float
+        Its last time [s].
+    """
+
     data: dict
     metrics: dict
     seconds: float
+    samples: int
+    t_end: float
+
+    @property
+    def dofs(self):
+        """The scored DOFs (the metrics table's rows)."""
+        return tuple(d for d in self.metrics if d != "actuators")
 
 
 def plot_columns(t, signals, setpoint):
@@ -105,15 +127,46 @@ def reference(setpoint, kind, omega=0.2):
     raise InputError(f"reference shape: unknown {kind!r}")
 
 
-def response(vehicle, controller, t_final, setpoint):
-    """Simulate the closed loop and compute its metrics (the numbers the page shows)."""
-    import time
+def simulate(vehicle, controller, t_final, setpoint, cancel=None):
+    """Simulate the closed loop and compute its metrics: ``(Response, SimulationResult)``."""
     start = time.perf_counter()
     res = rda.simulate(vehicle, float(t_final), controller=controller,
-                       setpoint=setpoint if callable(setpoint) else list(setpoint))
+                       setpoint=setpoint if callable(setpoint) else list(setpoint), cancel=cancel)
     metrics = response_metrics(res, scored_dofs(res))
     data = plot_columns(res.t, {d: res[d] for d in DOFS if d in res.state_names}, res.inputs)
-    return Response(res, data, metrics, time.perf_counter() - start)
+    return Response(data, metrics, time.perf_counter() - start, len(res.t), float(res.t[-1])), res
+
+
+def response(vehicle, controller, t_final, setpoint):
+    """The :class:`Response` of one closed-loop run (the numbers the page shows)."""
+    return simulate(vehicle, controller, t_final, setpoint)[0]
+
+
+class ResponseSpec(NamedTuple):
+    """Picklable arguments of the live response: the vehicle's source, the controller the sliders
+    describe (``controllers.for_worker``), the duration [s], the set point [m, rad] and the
+    reference shape (:data:`REFERENCES`, ``omega`` [rad/s] for "smooth")."""
+
+    vehicle: object          # rda_app.runner.VehicleSource
+    controller: object
+    t_final: float
+    setpoint: tuple
+    shape: str = "step"
+    omega: float = 0.2
+
+
+def response_parts(spec, cancel=None):
+    """:func:`simulate` of ``spec``: yields its :class:`Response`, then the run's CSV text."""
+    resp, res = simulate(spec.vehicle.load(), spec.controller, spec.t_final,
+                         reference(spec.setpoint, spec.shape, spec.omega), cancel=cancel)
+    yield resp
+    yield res.to_csv()
+
+
+def response_job(spec, report=None, cancel=None):
+    """Worker: the live response of ``spec`` (:func:`response_parts`); the plots can be drawn
+    while the CSV is still being written."""
+    yield from response_parts(spec, cancel)
 
 
 def metrics_rows(metrics):

@@ -96,10 +96,12 @@ class SimulatePage(pn.viewable.Viewer):
         self.mode.param.watch(self._on_mode, "value")
         self.pid.param.watch(self._on_controller, "changed")
         self.picker.param.watch(self._on_vehicle, "vehicle")
-        self.apply_default_scenario()
         self._sync_mode()
         if pn.state.curdoc is not None and pn.state.curdoc.session_context is not None:
-            pn.state.onload(self._on_load)  # after the page is shown
+            # the default scenario (its hover thrust is the first numba call of the server) and the
+            # figures are made once the page is shown
+            self.scenario_note.object = "<small>Loading the vehicle's default scenario...</small>"
+            pn.state.onload(self._on_load)
         else:
             self._on_load()
 
@@ -229,9 +231,10 @@ class SimulatePage(pn.viewable.Viewer):
 
     @locked
     def _on_load(self):
-        # start the workers' forkserver once the page is shown (no-op when running);
-        # it preloads the core while the user reads the page
+        # start the workers' forkserver once the page is shown (no-op when running); it
+        # preloads the core and the library's plants (rda_app.preload) while the user reads the page
         jobs.warm_up()
+        self.apply_default_scenario()
         self.prepare_plots()
 
     def prepare_plots(self):

@@ -2,14 +2,14 @@
 
 Everything numeric comes from ``rda_core`` through
 :mod:`rda_app.components.tuner_model`: ``rda.simulate`` and
-``rda.control.metrics.response_metrics`` for the live response (about 15 ms
-for the paper's 100 s scenario, run in a thread, the latest slider position
-wins), ``rda.tuning.tune``, ``rda.robustness.monte_carlo`` and
-``rda.robustness.worst_case`` in worker processes (:class:`rda_app.jobs.Job`,
-progress and Cancel).
+``rda.control.metrics.response_metrics`` for the live response (about 25 ms
+for the paper's 100 s scenario, as a "response" job; a newer slider position
+supersedes a running one and its results are dropped), ``rda.tuning.tune``, ``rda.robustness.monte_carlo`` and
+``rda.robustness.worst_case``, all in worker processes (:class:`rda_app.jobs.Job`,
+progress and Cancel).  Outside a server (tests, notebooks) the live response
+is computed at once, in this process.
 """
 
-import asyncio
 import io
 import json
 import math
@@ -23,6 +23,7 @@ import rda_core as rda
 from rda_app import jobs
 from rda_app.components import controllers
 from rda_app.components import tuner_model as tm
+from rda_app.components.controllers import for_worker
 from rda_app.components.errors import USER_ERRORS, InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.components.tuner_gains import GainEditor
@@ -30,6 +31,10 @@ from rda_app.components.tuner_plots import EnvelopePlots, ResponsePlots
 from rda_app.components.vehicle_picker import VehiclePicker
 from rda_app.document import with_document_lock
 
+#: reason given to a response job that newer settings replaced
+SUPERSEDED = "superseded by newer settings"
+#: how often a response job's worker is polled [s] (a live response takes tens of ms)
+RESPONSE_POLL = 0.005
 SETPOINT_FIELDS = (("x_d", "m"), ("y_d", "m"), ("z_d", "m"), ("phi_d", "deg"), ("theta_d", "deg"), ("psi_d", "deg"))
 #: table style inside the HTML panes (their shadow DOM does not see the page's CSS)
 TABLE_CSS = (":host { width: 100%; } "
@@ -91,8 +96,9 @@ class TunerPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self._hold = True
-        self._pending = False
-        self._loop_running = False
+        self._response_job = None
+        self._response_seq = 0   # the latest response request; parts of older ones are dropped
+        self._csv_data = None    # the shown run's CSV text, or its SimulationResult (outside a server)
         self._tune_job = None
         self._robust_job = None
         self.tune_result = None
@@ -171,9 +177,14 @@ class TunerPage(pn.viewable.Viewer):
                             dynamic=False, sizing_mode="stretch_width")
         self._hold = False
         self.set_controller(self.kind.value, run=False)
-        self.update()
         if _in_server():
-            pn.state.onload(jobs.warm_up)
+            pn.state.onload(self._on_load)
+        else:
+            self.update()
+
+    def _on_load(self):
+        jobs.warm_up()
+        self.request_update()
 
     # ------------------------------------------------------------------ choices
     def _offered(self):
@@ -285,69 +296,100 @@ class TunerPage(pn.viewable.Viewer):
         return self.gains.controller()
 
     # ------------------------------------------------------------------ live response
-    def _args(self):
+    def _reference(self):
+        return tm.reference(self.setpoint(), self.reference.value, self.ref_omega.value)
+
+    def _spec(self):
+        """The live response the settings describe (errors name the field)."""
         if self.picker.vehicle is None:
             raise InputError("Vehicle: no vehicle loaded")
+        if self.picker.checking:
+            raise InputError("Vehicle: an uploaded file is still being checked")
         try:
             ctl = self.controller()
         except rda.RDAError as exc:
             raise InputError(f"Gains: {exc}") from exc
-        reference = tm.reference(self.setpoint(), self.reference.value, self.ref_omega.value)
-        return self.picker.vehicle, ctl, self.t_final(), reference
+        self._reference()  # a bad omega is reported here, with its field
+        return tm.ResponseSpec(self.picker.source, for_worker(ctl), self.t_final(), tuple(self.setpoint()),
+                               self.reference.value, float(self.ref_omega.value or 0.0))
 
     def update(self):
-        """Simulate the current settings now and show the result (returns it, None on error)."""
+        """Outside a server: simulate the current settings now and show the result (None on error)."""
         try:
-            args = self._args()
+            spec = self._spec()
         except Exception as exc:  # noqa: BLE001
             self._fail(_message(exc))
             return None
         try:
-            resp = tm.response(*args)
+            resp, res = tm.simulate(self.picker.vehicle, self.controller(), spec.t_final, self._reference())
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Response", exc))
             return None
+        self._response_seq += 1
         self._show_response(resp)
+        self._csv_data = res
         return resp
 
     def request_update(self):
-        """Recompute after a change: in a server in a thread, the latest settings win."""
+        """Recompute after a change: in a server as a job of the runner (the latest settings win)."""
         if self._hold or self.gains.base is None:
             return
         if not _in_server():
             self.update()
             return
-        self._pending = True
-        if not self._loop_running:
-            self._loop_running = True
-            pn.state.execute(self._update_loop)
-
-    async def _update_loop(self):
         try:
-            while self._pending:
-                self._pending = False
-                try:
-                    args = self._args()
-                except Exception as exc:  # noqa: BLE001
-                    self._fail(_message(exc))
-                    continue
-                try:
-                    resp = await asyncio.to_thread(tm.response, *args)
-                except Exception as exc:  # noqa: BLE001
-                    self._fail(describe("Response", exc))
-                    continue
-                with_document_lock(partial(self._show_response, resp))
-        finally:
-            self._loop_running = False
+            spec = self._spec()
+        except Exception as exc:  # noqa: BLE001
+            self._fail(_message(exc))
+            return
+        pn.state.execute(partial(self._run_response, spec))
+
+    async def _run_response(self, spec, then=None):
+        """``tm.response_job`` in a worker; a newer request supersedes this one (its job is cancelled
+        and whatever it still sends is dropped).  ``then(response)`` follows the shown response."""
+        if self._response_job is not None:
+            self._response_job.stop(SUPERSEDED)
+        self._response_seq += 1
+        seq = self._response_seq
+        self._response_job = job = jobs.Job("response")
+        try:
+            await job.run(tm.response_job, (spec,), poll=RESPONSE_POLL,
+                          on_part=lambda part: with_document_lock(self._show_part, seq, part, then,
+                                                                  on_error=self.internal_error))
+        except rda.SimulationCancelled as exc:
+            if seq == self._response_seq and job.reason != SUPERSEDED:
+                with_document_lock(self._fail, f"Response cancelled: {exc}. The plots keep the last run.",
+                                   "warning")
+            return
+        except Exception as exc:  # noqa: BLE001
+            if seq == self._response_seq:
+                with_document_lock(self._fail, describe("Response", exc))
+            return
+
+    def _show_part(self, seq, part, then=None):
+        """A part of response job ``seq``: dropped unless it is the latest job's."""
+        if seq != self._response_seq:
+            return
+        if isinstance(part, str):
+            self._csv_data = part
+            return
+        self._show_response(part)
+        if then is not None:
+            then(part)
 
     def _on_gain_change(self, event):
-        # every slider move or typed value; while a run is in progress only the latest settings are kept
+        # every slider move or typed value; a run in progress is superseded by the latest settings
         self.request_update()
+
+    def internal_error(self, exc):
+        """A queued callback failed unexpectedly: a message (reference id in the log); the page stays usable."""
+        self._fail(describe("Controller tuner", exc))
 
     def _show_response(self, resp):
         """Plots first; the table and the status line follow in their own message (in a server),
         so the browser redraws the plots without waiting for the page's re-layout."""
         self.response = resp
+        self._csv_data = None  # until this run's CSV arrives
         self.runs += 1
         if self.alert.visible:
             self.alert.clear()
@@ -358,11 +400,10 @@ class TunerPage(pn.viewable.Viewer):
         if runs != self.runs:  # a newer run is already shown
             return
         self.metrics_pane.object = metrics_html(resp.metrics)
-        res = resp.result
         vehicle = esc(getattr(self.picker.vehicle, "name", ""))
         self.status.object = (f'<span class="rda-tuner-summary" data-runs="{self.runs}" '
                               f'data-ms="{resp.seconds * 1e3:.1f}">Run {self.runs}: {vehicle}, '
-                              f'{type(self.gains.base).__name__}, {len(res.t)} samples to {res.t[-1]:g} s, '
+                              f'{type(self.gains.base).__name__}, {resp.samples} samples to {resp.t_end:g} s, '
                               f'simulated with metrics in {resp.seconds * 1e3:.0f} ms.</span>')
 
     # ------------------------------------------------------------------ pin
@@ -394,7 +435,9 @@ class TunerPage(pn.viewable.Viewer):
             return
         try:
             spec = self.tune_spec()
-            start = self.response if self.response is not None else tm.response(*self._args())
+            start = self.response if self.response is not None or _in_server() else self.update()
+            if start is None:
+                raise InputError("the response of the start gains is not shown yet; try again in a moment")
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Auto-tune", exc))
             return
@@ -415,22 +458,28 @@ class TunerPage(pn.viewable.Viewer):
                                        f'after {out["n_evaluations"]} evaluations; the gains are unchanged.</span>')
             return
         self.gains.set_gains(out["gains"], notify=False)
+        then = partial(self._show_tuned, start, out=out, label="paper" if paper else "start")
+        if not _in_server():
+            tuned = self.update()
+            if tuned is not None:
+                then(tuned)
+            return
         try:
-            tuned = await asyncio.to_thread(tm.response, *self._args())
+            response = self._spec()
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Tuned gains", exc))
             return
-        with_document_lock(partial(self._show_tuned, start, tuned, out, "paper" if paper else "start"))
+        await self._run_response(response, then=then)
 
     def _show_tuned(self, start, tuned, out, label):
-        self._show_response(tuned)
+        """The tuned run is shown (:meth:`_show_response`): the summary and the start -> tuned table."""
         self.tune_status.object = (
             f'<span class="rda-tuner-tune-done" data-cancelled="0">Auto-tune ({self.method.value}): objective '
             f'{out["initial"]:.4g} &rarr; {out["final"]:.4g} in {out["n_evaluations"]} evaluations; '
             f'constraints (overshoot <= 10 %, 2 % settling <= 60 s, no saturation) met: '
             f'{"yes" if out["constraints_met"] else "no"}. The tuned gains are in the sliders.</span>')
         rows = []
-        for d in tm.scored_dofs(tuned.result):
+        for d in tuned.dofs:
             a, b = start.metrics[d], tuned.metrics[d]
             rows.append(f"<tr><td><b>{d}</b></td>" + "".join(
                 f"<td>{_fmt(a[k])} &rarr; {_fmt(b[k])}</td>" for k in ("overshoot", "settling_time", "IAE")) + "</tr>")
@@ -564,7 +613,11 @@ class TunerPage(pn.viewable.Viewer):
         return io.StringIO(text)
 
     def _csv(self):
-        return io.StringIO(self.response.result.to_csv()) if self.response is not None else None
+        """The shown run's CSV (``SimulationResult.to_csv()``): its text from the worker, or the result here."""
+        data = self._csv_data
+        if data is None:
+            return None
+        return io.StringIO(data if isinstance(data, str) else data.to_csv())
 
     # ------------------------------------------------------------------ helpers
     def _fail(self, message, alert_type="danger"):

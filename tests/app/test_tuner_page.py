@@ -323,3 +323,48 @@ def test_smooth_reference_shapes_the_live_response():
     from rda_app.components.errors import InputError
     with pytest.raises(InputError, match="omega"):
         tm.reference(sp, "smooth", 0.0)
+
+
+def test_superseded_response_never_reaches_the_plots(page):
+    """As in a server: each change starts a "response" job; a newer one cancels the older, whose parts are dropped."""
+    from rda_app.pages.tuner import SUPERSEDED
+    shown = []
+    show = page.plots.show
+    page.plots.show = lambda data: (shown.append(data), show(data))
+    runs = page.runs
+    slow = page._spec()._replace(t_final=1e5)              # still running when the newer settings come
+    page.gains.slider("Kp", "z").value = 20.0
+    newer = page._spec()
+    assert page.runs == runs + 1 and len(shown) == 1       # (outside a server the change ran at once)
+    shown.clear()
+
+    async def scenario():
+        first = asyncio.ensure_future(page._run_response(slow))
+        while page._response_job is None or page._response_job.state != "running":
+            await asyncio.sleep(0.01)
+        old = page._response_job
+        await page._run_response(newer)
+        await first
+        return old
+    old = asyncio.run(scenario())
+    assert old.state == "cancelled" and old.reason == SUPERSEDED
+    assert len(shown) == 1 and shown[0]["t"][-1] == 100.0   # only the newer run was drawn
+    assert not page.alert.visible, page.alert.object        # superseding is not an error
+    pid = rda.control.PID(Kp=[11, 11, 20, 1], Ki=[2, 4, 1, 2], Kd=[1, 1, 2, 1])
+    res = rda.simulate(page.picker.vehicle, 100.0, controller=pid, setpoint=PAPER)
+    assert_shows(page, res)
+    assert page._csv().read() == res.to_csv()              # the CSV came from the same job
+    # a part of an older request that arrives late is dropped too
+    stale = tm.response(page.picker.vehicle, rda.control.PID.paper(), 50.0, PAPER)
+    page._show_part(page._response_seq - 1, stale)
+    assert len(shown) == 1 and page.plots.source.data["t"][-1] == 100.0
+
+
+def test_failed_response_job_shows_a_message_and_keeps_the_plots(page):
+    from rda_app.runner import VehicleSource
+    before = page.plots.source.data["z"]
+    spec = page._spec()._replace(vehicle=VehicleSource("no_such_vehicle"))
+    asyncio.run(page._run_response(spec))
+    assert page.alert.visible and "no_such_vehicle" in page.alert.object
+    assert "Traceback" not in page.alert.object
+    assert page.plots.source.data["z"] is before
