@@ -162,8 +162,8 @@ def bode_figures(src):
     for f in (gain, phase):
         f.add_tools(HoverTool(tooltips=[("omega", "@w{0.000} rad/s"), ("measured", "@gm{0.00} dB, @pm{0.0} deg"),
                                         ("model", "@gl{0.00} dB, @pl{0.0} deg")]))
-        f.legend.location = "bottom_left"
         f.legend.click_policy = "hide"
+        f.add_layout(f.legend[0], "right")
     return gain, phase, renderers
 
 

@@ -122,3 +122,19 @@ def test_damping_screenshots(ident, width):
     page.locator(".bk-tab", has_text="Damping fit").first.click()
     damping_fit(page, 1)
     shot(page, f"identification-damping-{width}")
+
+
+def test_saturation_shows_its_describing_function(ident):
+    page = ident
+    page.get_by_text("Measurement, distortion, fit", exact=True).first.click()
+    for css, value in {".rda-ident-sat": 2.0, ".rda-ident-repeats": 3, ".rda-ident-noise": 1e-4,
+                       ".rda-ident-npoles": 1}.items():
+        page.locator(f"{css} input").first.wait_for(timeout=30_000)
+        enter(page, css, value)
+    short_sweep(page, 1)
+    N = rda.identification.saturation_df(5.0, 2.0)
+    page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=30_000)
+    np.testing.assert_allclose(column(page, "gp"), np.array(column(page, "gl")) + 20 * np.log10(N), atol=1e-9)
+    assert np.all(np.array(column(page, "ghi")) > np.array(column(page, "gm")))
+    assert np.all(np.isfinite(column(page, "gf")))
+    shot(page, "identification-saturation-1440")
