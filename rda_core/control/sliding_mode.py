@@ -115,7 +115,7 @@ class SlidingMode(B.Controller):
 
     @classmethod
     def default_for(cls, vehicle, bandwidth=None, error_band=0.02, robustness=0.2, layer_bandwidth=3.0,
-                    **options):
+                    horizontal="axes", **options):
         """Gains from the vehicle's M, D and thrust authority.
 
         Per controlled DOF i with bandwidth omega_i
@@ -129,6 +129,17 @@ class SlidingMode(B.Controller):
         ``v_max`` the speed at which the DOF's damping
         ``D_lin v + D_quad v^2`` takes half the authority.
 
+        ``v_max`` is a body-axis speed (surge, sway, heave) applied to the
+        NED channels x, y, z: right at psi = 0 (``horizontal="axes"``, for set
+        points).  For path following choose ``horizontal="surge"``: the
+        guidance turns the bow along the motion (and ILOS into a current), so
+        the NED x and y channels both move along surge and share its speed.
+        With the sway speed on y, the y channel's restoring force is capped at
+        about ``K_d v_max + K_s`` (RRC ROV II: about 28 N), below the drag of
+        a 0.2 m/s cross current on the crabbing vehicle (about 67 N): it drifts
+        off the pipe.  Without integral action, add it in the guidance
+        (:class:`~rda_core.guidance.LineOfSight` ``offset``).
+
         Parameters
         ----------
         vehicle : MatrixVehicle
@@ -136,7 +147,11 @@ class SlidingMode(B.Controller):
         error_band : float  target ultimate error [m, rad]
         robustness : float  switching gain as a fraction of thrust authority
         layer_bandwidth : float  upper limit of K_s / (M_ii phi) [rad/s]
+        horizontal : {"axes", "surge"}  v_max of x and y: their body axes', or both the surge speed
         """
+        if horizontal not in ("axes", "surge"):
+            raise B.ConfigurationError(f"{cls.name}.default_for: horizontal must be 'axes' or 'surge', "
+                                       f"got {horizontal!r}")
         B.require_matrix_vehicle(vehicle, cls.name)
         dofs = options.pop("dofs", B.default_dofs(vehicle))
         acts = vehicle.default_actuators()
@@ -149,6 +164,9 @@ class SlidingMode(B.Controller):
         half = 0.5 * auth
         v_max = np.where(dq > 0, (-dl + np.sqrt(dl * dl + 4 * dq * half)) / (2 * np.where(dq > 0, dq, 1)),
                          half / np.maximum(dl, 1e-9))
+        if horizontal == "surge" and "x" in dofs and "y" in dofs:
+            ix, iy = dofs.index("x"), dofs.index("y")
+            v_max[ix] = v_max[iy] = max(v_max[ix], v_max[iy])
         K_s = robustness * auth
         phi = np.maximum(w * error_band, K_s / (m * layer_bandwidth))
         return cls(Lambda=w, K_d=m * w, K_s=K_s, phi=phi, v_max=v_max, dofs=dofs, model=vehicle, **options)

@@ -192,6 +192,42 @@ def test_cross_track_error_converges(case, controller):
         assert abs(e.cross[np.searchsorted(res.t, 250.0)]) < 0.01
 
 
+@cache
+def _run_sliding_mode(case):
+    """Plain SlidingMode (no integral action): the ILOS integral also shifts the position set point (``offset``)."""
+    rov = _rov()
+    ctrl = rda.control.SlidingMode.default_for(rov, horizontal="surge")
+    if case == "straight_current":
+        pipe, speed, current = G.Pipeline.straight(60, depth=5.0), 0.2, rda.Current(0.2, 1.57)
+    else:
+        pipe, speed, current = _curved(), 0.3, None
+    los = G.LineOfSight(pipe, lookahead=3.0, speed=speed, integral=0.5, offset=0.5)
+    # its reference velocity is limited (heave: v_max = 0.05 m/s), so it dives slower than the PIDs: the run
+    # lasts the dive to the pipe's start at v_max, the pipe at the guidance's speed, and a minute for transients
+    i = ctrl.dofs.index("z")
+    t_final = float(pipe.position([0.0])[0, 2]) / ctrl.v_max[i] + pipe.length / speed + 60.0
+    return pipe, ctrl, t_final, rda.simulate(rov, t_final, controller=ctrl, guidance=los, current=current)
+
+
+@pytest.mark.parametrize("case", ["straight_current", "curved"])
+def test_sliding_mode_tracks_with_the_integral_los(case):
+    """SlidingMode holds a 0.2 m/s cross current: its horizontal NED channels share the surge speed limit (the
+    heading turns the surge axis into the current), and the ILOS integral gives the integral action it lacks.
+    With the sway speed limit on y (the default, for set points) it drifts off the pipe."""
+    pipe, ctrl, t_final, res = _run_sliding_mode(case)
+    ix, iy = ctrl.dofs.index("x"), ctrl.dofs.index("y")
+    assert ctrl.v_max[ix] == ctrl.v_max[iy] > 0.2            # at least the current's speed
+    m = G.tracking_summary(pipe, res, band=0.1)
+    assert m["time_to_complete"] < t_final and m["settling_time"] < m["time_to_complete"]
+    assert m["rms_cross"] <= 0.05 and m["rms_vertical"] <= 0.05 and m["max_total"] <= 0.1
+    if case == "straight_current":
+        assert res["psi"][np.searchsorted(res.t, m["settling_time"])] < -0.3        # crabbing into the current
+        axes = rda.control.SlidingMode.default_for(_rov())
+        los = G.LineOfSight(pipe, lookahead=3.0, speed=0.2, integral=0.5, offset=0.5)
+        drift = rda.simulate(_rov(), 200.0, controller=axes, guidance=los, current=rda.Current(0.2, 1.57))
+        assert np.abs(G.cross_track_error(pipe, drift).cross[-50:]).min() > 1.0
+
+
 def test_setpoints_follow_the_path():
     pipe, los, res = _run("curved", "NonlinearPID")
     sp = los.setpoints(res)
