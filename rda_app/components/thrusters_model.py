@@ -342,8 +342,10 @@ def steady_curves(thrusters, fraction, u_a):
         by_command[f"{name}__T"] = np.asarray(th.steady_thrust(c, u_a)[0], dtype=float)
         by_command[f"{name}__c"] = c
         fwd, rev = command_for(th, a), command_for(th, -a)
-        by_speed[f"{name}__fwd"] = np.array([th.steady_thrust(fwd, float(v))[0] for v in ADVANCE_SPEEDS])
-        by_speed[f"{name}__rev"] = np.array([th.steady_thrust(rev, float(v))[0] for v in ADVANCE_SPEEDS])
+        by_speed[f"{name}__fwd"] = np.asarray(th.steady_thrust(np.full(ADVANCE_SPEEDS.shape, fwd),
+                                                               ADVANCE_SPEEDS)[0], dtype=float)
+        by_speed[f"{name}__rev"] = np.asarray(th.steady_thrust(np.full(ADVANCE_SPEEDS.shape, rev),
+                                                               ADVANCE_SPEEDS)[0], dtype=float)
     return by_command, by_speed
 
 
@@ -378,3 +380,42 @@ def toml_doc(name, parameter_set, th0, values):
             "parameters": params,
             "units": {r.name: r.unit for r in rows},
             "edited": {k: float(v) for k, v in values.items() if not math.isclose(v, params_of(th0)[k])}}
+
+
+# ---------------------------------------------------------------------- use on a vehicle
+def vehicle_options():
+    """``{title: name}`` of the built-in matrix vehicles (whose ``[thrusters]`` table takes a model)."""
+    out = {}
+    for name, title in rda.vehicles.titles().items():
+        try:
+            rda.vehicles.builtin_path(name)
+        except rda.RDAError:
+            continue                      # a Python-coded vehicle: no thruster table to write into
+        out[title] = name
+    return out
+
+
+def vehicle_file(vehicle_name, th, parameter_set, mode):
+    """``(file name, TOML text)``: built-in ``vehicle_name`` with every thruster on ``th``'s model.
+
+    ``th``'s constants (defaults and edits) are written out in full under
+    ``[thrusters.parameters]``, ``mode`` (a controller mode, or ``"open_loop"``) as
+    ``controller``: ``rda.vehicles.with_thruster_model`` then ``rda.vehicles.dumps``.
+    """
+    veh = rda.vehicles.load(vehicle_name)
+    model = th.NAME
+    form = "two_state" if isinstance(th, rda.thrusters.ShaftTwoStateThrusters) else None
+    new = rda.vehicles.with_thruster_model(
+        veh, model, name=f"{veh.name} ({MODEL_TITLES.get(model, model)})", parameters=params_of(th),
+        parameter_set=parameter_set, form=form, controller=None if mode == "open_loop" else mode)
+    return f"{vehicle_name}_{model}.toml", rda.vehicles.dumps(new)
+
+
+def needs_drive(vehicle_name, th):
+    """True when the vehicle controllers' thrust demands [N] cannot reach ``th`` without a thruster controller.
+
+    A model on physical commands (volts, N m, rev/s) on a vehicle without a thrust curve.
+    """
+    if th.NAME == "first_order":
+        return False
+    return rda.vehicles.load(vehicle_name).params.thruster_model is None

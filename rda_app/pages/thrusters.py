@@ -61,6 +61,8 @@ class ThrustersPage(pn.viewable.Viewer):
 
     data = param.Parameter(default=None)
     tracking = param.Parameter(default=None)
+    handoff = param.Parameter(default=None, doc=(
+        "(filename, TOML text) the user asked to open on the Simulate page; the app shell watches it."))
     problems = param.Dict(default={})
     runs = param.Integer(default=0)
 
@@ -127,6 +129,12 @@ class ThrustersPage(pn.viewable.Viewer):
         self.dl_toml = pn.widgets.FileDownload(callback=self._toml, filename="rda_thruster.toml",
                                                label="Parameters (TOML)", color="light",
                                                css_classes=["rda-thr-toml"])
+        self.vehicle = pn.widgets.Select(label="Vehicle", options=tm.vehicle_options(), value="rrc_rov2", width=200,
+                                         css_classes=["rda-thr-vehicle"])
+        self.use_button = pn.widgets.Button(label="Use on vehicle in Simulate", color="primary",
+                                            css_classes=["rda-thr-use"])
+        self.use_note = Message(kind="info", css_classes=["rda-thr-use-note"])
+        self.use_button.on_click(lambda _: self.use_on_vehicle())
         self.inputs = {}
         self.parameter_set.param.watch(lambda e: self.set_parameter_set(e.new), "value")
         self.model_choice.param.watch(lambda e: self._on_models(), "value")
@@ -165,6 +173,8 @@ class ThrustersPage(pn.viewable.Viewer):
         try:
             if self.parameter_set.value != key:
                 self.parameter_set.value = key
+            if key in self.vehicle.options.values():
+                self.vehicle.value = key            # the set's own vehicle (another may be chosen)
             names, why = tm.offered(key)
             self.edits = {}
             chosen = [m for m in (self.model_choice.value or DEFAULT_MODELS) if m in names] or \
@@ -599,6 +609,32 @@ class ThrustersPage(pn.viewable.Viewer):
         self.dl_toml.filename = f"rda_thruster_{self.edit_model.value}.toml"
         return io.BytesIO(self.toml_text().encode("utf-8"))
 
+    def use_on_vehicle(self):
+        """Hand the chosen vehicle, every thruster on the edited model (its constants as shown) and the
+        chosen drive as its thruster controller, to the Simulate page (via the shell's ``handoff``)."""
+        name, mode, veh = self.edit_model.value, self.drive.value, self.vehicle.value
+        th, bad = tm.check(self.base(name), self.edits.get(name, {}))
+        if bad:
+            self.use_note.clear()
+            self.alert.show("Use on vehicle: fix the parameters first:\n"
+                            + "\n".join(f"{name}: {m}" for m in bad.values()))
+            return
+        try:
+            if mode != "open_loop":
+                tm.controller_for(th, mode)            # the core's reason if this model has no such drive
+            filename, text = tm.vehicle_file(veh, th, self.parameter_set.value, mode)
+        except Exception as exc:  # noqa: BLE001 - every failure becomes a message
+            self.use_note.clear()
+            self.alert.show(describe("Use on vehicle", exc))
+            return
+        if mode == "open_loop" and tm.needs_drive(veh, th):
+            self.use_note.show(f"{tm.MODEL_TITLES.get(name, name)} takes {th.input_units[0]} open loop: on Simulate "
+                               "its commands are the model's; the vehicle controllers' thrust demands need a "
+                               "thruster controller (choose a Drive).")
+        else:
+            self.use_note.clear()
+        self.handoff = (filename, text)
+
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         def title(text):
@@ -615,6 +651,10 @@ class ThrustersPage(pn.viewable.Viewer):
                          "demand [N]. The ramp rises at its rate and holds the level; the sine is level + "
                          "amplitude sin(2 pi f t).</small>", margin=(0, 5)),
             title("Parameters"), self.edit_model, self.sources, self.param_box, self.reset,
-            title("Export"), pn.Row(self.dl_csv, self.dl_toml), width=440)
+            title("Export"), pn.Row(self.dl_csv, self.dl_toml),
+            pn.pane.HTML("<small>Use on vehicle: the vehicle with every thruster on the edited model (the "
+                         "parameters above) and the chosen Drive as its thruster controller, opened on "
+                         "Simulate.</small>", margin=(0, 5)),
+            pn.Row(self.vehicle, self.use_button), self.use_note, width=440)
         main = pn.Column(self.alert, self.status, self.tabs, sizing_mode="stretch_width")
         return pn.Row(controls, main, sizing_mode="stretch_width")

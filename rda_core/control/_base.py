@@ -201,6 +201,13 @@ def integral_state_names(prefix, dofs):
 
 
 # ---------------------------------------------------------------------- force <-> command
+def _file_drive(vehicle, actuators):
+    """The thruster controller a vehicle's file puts in front of ``actuators``, or None."""
+    make = getattr(vehicle, "default_thruster_controller", None)
+    drive = make() if make is not None else None
+    return drive if drive is not None and getattr(drive, "thrusters", None) is actuators else None
+
+
 class CommandMap:
     """Thruster forces [N] -> actuator commands, and the thrusters' force range.
 
@@ -242,6 +249,11 @@ class CommandMap:
             self.kind = "gain"
             self.gain = float(actuators.gain)
             self.force_limits = np.asarray(actuators.input_limits, dtype=float) * self.gain
+        elif _file_drive(vehicle, actuators) is not None:
+            # the vehicle file's thruster controller drives these thrusters: its inputs are thrust demands
+            self.kind = "gain"
+            self.gain = 1.0
+            self.force_limits = np.asarray(_file_drive(vehicle, actuators).input_limits, dtype=float).copy()
         else:
             raise ConfigurationError(
                 f"cannot map forces to commands for actuators {type(actuators).__name__}: "

@@ -297,7 +297,9 @@ class PropellerThrusters:
         x = None
         if guess is not None:
             sol = root(f, guess, method="hybr", options={"xtol": 1e-13})
-            if sol.success and np.all(np.abs(sol.fun) <= 1e-6 * scale):
+            # accepted on its residual: hybr reports "no progress" once it is at rounding level (1e-12),
+            # below an xtol of 1e-13 it cannot reach, though the root is found
+            if np.all(np.isfinite(sol.x)) and np.all(np.abs(sol.fun) <= 1e-6 * scale):
                 x = sol.x
         if x is None:
             tau = self.settling_time()
@@ -369,20 +371,29 @@ class PropellerThrusters:
         command : float or array_like
             The command in the block's input units (V, N m, rev/s, or the
             normalised command of a thrust curve).
-        u_a : float
-            Ambient (advance) flow along the thruster's axis [m/s].
+        u_a : float or array_like
+            Ambient (advance) flow along the thruster's axis [m/s]; broadcast
+            against ``command``.
 
         Returns
         -------
-        (thrust, torque) : floats or arrays like ``command``
+        (thrust, torque) : floats or arrays of the broadcast shape
+
+        Notes
+        -----
+        The points are solved in order of command, then of flow, each Newton
+        solve starting from its neighbour's steady state (continuation); a
+        point where that fails to converge is settled by integrating from rest.
         """
-        c = np.asarray(command, dtype=float)
-        p, xv = self._single(float(u_a), physical=False)
+        c, ua = np.broadcast_arrays(np.asarray(command, dtype=float), np.asarray(u_a, dtype=float))
+        cf, uf = c.ravel(), ua.ravel()
         T, Q = np.empty(c.size), np.empty(c.size)
-        x = None
-        order = np.argsort(c.ravel())
-        for j in order:
-            x, s = self._steady(p, xv, c.ravel()[j], guess=x)
+        x, last = None, None
+        for j in np.lexsort((uf, cf)):
+            if uf[j] != last:
+                p, xv = self._single(float(uf[j]), physical=False)
+                last = uf[j]
+            x, s = self._steady(p, xv, cf[j], guess=x)
             T[j], Q[j] = s[0], s[1]
         if c.ndim == 0:
             return float(T[0]), float(Q[0])
@@ -805,8 +816,8 @@ class FirstOrderPropeller(FirstOrderThrusters):
         return cls(names=p.thruster_names, T=veh.T, **args)
 
     def steady_thrust(self, command, u_a=0.0):
-        """Steady thrust ``gain sat(c)`` [N] (no torque in this model: 0)."""
-        c = np.asarray(command, dtype=float)
+        """Steady thrust ``gain sat(c)`` [N] (no torque in this model: 0; the flow ``u_a`` plays no part)."""
+        c, _ = np.broadcast_arrays(np.asarray(command, dtype=float), np.asarray(u_a, dtype=float))
         T = self.gain * np.clip(c, self.input_limits[0, 0], self.input_limits[0, 1])
         return (float(T), 0.0) if c.ndim == 0 else (T, np.zeros_like(T))
 

@@ -229,11 +229,46 @@ def dumps(vehicle):
     return tomli_w.dumps(vehicle.params.data)
 
 
+def with_thruster_model(vehicle, model: str, *, name: str | None = None, **options):
+    """A matrix vehicle with every thruster on one thruster model (and controller), as its file would say.
+
+    Parameters
+    ----------
+    vehicle : MatrixVehicle
+    model : str
+        One of :func:`rda_core.thrusters.available`.
+    name : str, optional
+        The new vehicle's name (default the vehicle's).
+    **options
+        ``parameters`` (the model's constants), ``parameter_set``, ``form``,
+        ``controller``, ``controller_parameters``: the ``[thrusters]`` keys of
+        :mod:`rda_core.thrusters.vehicle_file` (see its :func:`~rda_core.thrusters.vehicle_file.with_model`).
+
+    Returns
+    -------
+    MatrixVehicle
+        Validated like a loaded file; :func:`dumps` writes its file.
+
+    Raises
+    ------
+    VehicleFileError
+        Naming the key of a refused value.
+    """
+    from rda_core.thrusters.vehicle_file import with_model
+    if not isinstance(vehicle, MatrixVehicle):
+        raise VehicleFileError("", f"vehicle must be a matrix vehicle (a TOML file's), got {type(vehicle).__name__}")
+    data = with_model(vehicle, model, **options)
+    if name is not None:
+        data["name"] = name
+    return MatrixVehicle(parse(data, source=str(data.get("name", ""))))
+
+
 def save(vehicle, path: str | os.PathLike) -> None:
     """Write a matrix vehicle to a TOML file that :func:`load` reads back identically."""
     Path(path).write_text(dumps(vehicle), encoding="utf-8")
 
 
 __all__ = ["available", "titles", "load", "loads", "read_limited", "save", "dumps", "builtin_path", "MatrixVehicle",
+           "with_thruster_model",
            "VehicleParameters", "VehicleBatch", "QuaternionVehicle", "SCHEMA", "SCHEMA_VERSION", "VehicleFileError",
            "default_scenario"]

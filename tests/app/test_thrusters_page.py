@@ -40,8 +40,8 @@ def test_steady_curves_are_the_cores(page):
     c = np.where(tm.COMMAND_FRACTIONS >= 0, tm.COMMAND_FRACTIONS * hi, -tm.COMMAND_FRACTIONS * lo)
     np.testing.assert_array_equal(page.plots.steady_command.data["ambient_flow__T"], th.steady_thrust(c, 0.0)[0])
     np.testing.assert_array_equal(by_command["ambient_flow__c"], c)
-    fwd = [th.steady_thrust(0.8 * hi, float(v))[0] for v in tm.ADVANCE_SPEEDS]
-    rev = [th.steady_thrust(0.8 * lo, float(v))[0] for v in tm.ADVANCE_SPEEDS]
+    fwd = th.steady_thrust(np.full(tm.ADVANCE_SPEEDS.shape, 0.8 * hi), tm.ADVANCE_SPEEDS)[0]
+    rev = th.steady_thrust(np.full(tm.ADVANCE_SPEEDS.shape, 0.8 * lo), tm.ADVANCE_SPEEDS)[0]
     np.testing.assert_array_equal(page.plots.steady_speed.data["ambient_flow__fwd"], fwd)
     np.testing.assert_array_equal(by_speed["ambient_flow__rev"], rev)
     # four quadrants: positive thrust ahead and astern for +command, negative for -command
@@ -193,3 +193,45 @@ def test_thrust_tracking_table_is_the_cores():
     page.track_demand.value = 1000.0
     assert "Tracking thrust demand" in page.track_alert.text and page.tracking is kept
     assert "rda-invalid" in page.track_demand.css_classes
+
+
+def test_use_on_vehicle_hands_the_model_to_simulate_which_runs_it(run):
+    from rda_app.pages.simulate import CLOSED_LOOP
+    from rda_app.shell import AppShell
+    shell = AppShell(page="thrusters")
+    thr = shell.page_object("thrusters")
+    thr.edit_model.value = "ambient_flow"
+    thr.drive.value = "combined"
+    thr.set_param("ambient_flow", "J", 1.0e-3)
+    thr.use_on_vehicle()
+    assert shell.page == "simulate" and not thr.alert.visible
+    sim = shell.page_object("simulate")
+    veh = sim.picker.vehicle
+    assert sim.picker.select.value.endswith("(uploaded)") and "Ambient flow" in veh.name
+    shown, bad = tm.check(thr.base("ambient_flow"), thr.edits["ambient_flow"])
+    acts, drive = veh.default_actuators(), veh.default_thruster_controller()
+    assert not bad and acts.params == shown.params and acts.params["J"] == 1.0e-3
+    assert drive.mode == "combined"
+    sim.mode.value = CLOSED_LOOP
+    sim.pid.set_paper_gains()
+    sim.pid.set_setpoint([0.5, 0.0, 1.0, 0.0, 0.0, 0.0])
+    sim.solver.set(10.0, rda.DEFAULT_METHOD, 1e-3)
+    run(sim)
+    assert not sim.alert.visible, sim.alert.object
+    res = rda.simulate(veh, 10.0, controller=rda.control.PID.paper(), setpoint=[0.5, 0, 1, 0, 0, 0], rtol=1e-3)
+    data = sim.plots.source.data
+    np.testing.assert_allclose(data["x"], res["x"], rtol=1e-9, atol=1e-12)
+    assert data["x"][-1] > 0.05
+
+
+def test_use_on_vehicle_refuses_a_drive_the_model_cannot_take():
+    page = ThrustersPage()
+    got = []
+    page.param.watch(lambda e: got.append(e.new), "handoff")
+    page.edit_model.value = "motor_lag"
+    page.drive.value = "torque"
+    page.use_on_vehicle()
+    assert not got and page.alert.visible and "motor torque" in page.alert.object
+    page.drive.value = "open_loop"            # open loop: handed off, with the note that it takes volts
+    page.use_on_vehicle()
+    assert got and page.use_note.visible and "thruster controller" in page.use_note.object

@@ -135,3 +135,25 @@ def test_screenshots(thrusters, width):
     page.locator(".rda-thr-shape select").select_option(label="Sine")
     wait_runs(page, n + 2)
     shot(page, f"thrusters-controller-{width}")
+
+
+def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
+    page = thrusters
+    n = runs_now(page)
+    page.locator(".rda-thr-edit-model select").select_option(label="Ambient flow (Fossen-Blanke)")
+    page.locator(".rda-thr-drive select").select_option(label="Combined torque/power control")
+    wait_runs(page, n + 1)
+    page.get_by_role("button", name="Use on vehicle in Simulate", exact=True).click()
+    page.wait_for_url("**/app?page=simulate", timeout=30_000)
+    title = "RRC ROV II (Ambient flow (Fossen-Blanke))"
+    page.locator(".rda-vehicle-info").get_by_text(title, exact=False).wait_for(timeout=30_000)
+    page.get_by_role("button", name="Closed loop", exact=True).click()
+    summary = page.locator(".rda-run-summary")
+    before = int(summary.first.get_attribute("data-runs")) if summary.count() else 0
+    page.get_by_role("button", name="Run", exact=True).click()
+    page.locator(f".rda-run-summary[data-runs='{before + 1}']").wait_for(timeout=120_000)
+    assert title in page.locator(".rda-run-summary").inner_text()
+    x = page.evaluate("() => Array.from(Bokeh.documents[0].get_model_by_name('rda-results').data.x)")
+    assert np.all(np.isfinite(x)) and max(x) > 0.1        # the closed loop moved the vehicle
+    assert page.locator(".rda-run-error .rda-message").count() == 0 or \
+        not page.locator(".rda-run-error").first.is_visible()
