@@ -11,6 +11,7 @@ import math
 
 import panel as pn
 import param
+from panel.links import Callback
 
 from rda_app.components.controllers import build, field_label, gain_dofs, gains_of, shown_gains
 from rda_app.components.errors import InputError
@@ -27,6 +28,18 @@ def _bordered(slider):
     if entry is not None:
         entry.stylesheets = [*entry.stylesheets, ENTRY_CSS]
     return slider
+
+
+def _release(slider):
+    """Let a discarded slider be freed (it and, through its watchers, the whole page).
+
+    Panel 1.9's EditableFloatSlider puts a JS callback on its number box into the class-level
+    ``panel.links.Callback.registry``, weakly keyed by the box; the callback's ``args`` hold the
+    slider, which holds the box, so the entry keeps its own key alive and is never dropped.
+    """
+    entry = getattr(slider, "_value_edit", None)
+    if entry is not None and entry in Callback.registry:
+        del Callback.registry[entry]
 
 
 def _range(value, gain=None):
@@ -61,10 +74,23 @@ class GainEditor(pn.viewable.Viewer):
         self._gains = {}
         self.layout = pn.Column(sizing_mode="stretch_width", css_classes=["rda-tuner-gains"])
         self._quiet = False
+        doc = pn.state.curdoc
+        if doc is not None and doc.session_context is not None:
+            pn.state.on_session_destroyed(self._session_destroyed)
+
+    def _session_destroyed(self, session_context):
+        self._release_sliders()
+
+    def _release_sliders(self):
+        """Drop the sliders' Panel registry entries (on replacing them and when the session closes)."""
+        for row in self.sliders.values():
+            for w in row:
+                _release(w)
 
     def set_controller(self, controller):
         """New sliders for ``controller``'s class and gains."""
         self.base = controller
+        self._release_sliders()
         self.sliders = {}
         items = []
         self._gains = {g.name: g for g in shown_gains(controller)}
@@ -90,6 +116,7 @@ class GainEditor(pn.viewable.Viewer):
 
     def clear(self):
         self.base = None
+        self._release_sliders()
         self.sliders = {}
         self._gains = {}
         self.layout.objects = []

@@ -7,10 +7,12 @@ opened by the page's HTTP request (the server builds the whole page and its docu
 as for a browser tab) and, for the jobs, with Playwright.
 """
 
+import gc
 import os
 import statistics
 import time
 import urllib.request
+import weakref
 
 import dockerfile
 import pytest
@@ -116,11 +118,12 @@ def _report(name, lines):
     print("\n" + "\n".join(lines))
 
 
-@pytest.mark.xfail(reason="measured: the server's RSS grows by about 0.5 MB per session (429 -> 545 MB after "
-                          "240 sessions) and stays there after Bokeh discarded every session: a leak or "
-                          "fragmentation not yet found (see the report in test-artifacts/sessions-memory.txt)",
-                   strict=False)
 def test_memory_returns_after_30_sessions_of_every_page(server):
+    """Every page opened and closed ROUNDS times: the server's RSS comes back within 20 MB.
+
+    Without the release of the tuner's gain sliders (``tuner_gains._release``) every Tuner session
+    stayed alive (objects +2,300 and RSS +0.56 MB per session of the rounds); see
+    test_replaced_gain_sliders_are_freed for the cause."""
     # warm-up: every page once (imports, compiled kernels, caches), then the baseline
     for _ in range(2):
         for slug in PAGES:
@@ -140,6 +143,28 @@ def test_memory_returns_after_30_sessions_of_every_page(server):
         f"server RSS baseline {baseline:.1f} MB, peak {peak:.1f} MB, after the sessions closed {after:.1f} MB "
         f"({after - baseline:+.1f} MB)"])
     assert after <= baseline + MEMORY_SLACK_MB, (baseline, peak, after)
+
+
+def test_replaced_gain_sliders_are_freed():
+    """The tuner's gain sliders are freed once replaced (and, in a server, when their session closes).
+
+    Panel 1.9's EditableFloatSlider registers a JS callback in the class-level
+    ``panel.links.Callback.registry`` whose value holds the slider that holds its weak key: without
+    ``tuner_gains._release`` each slider, its watchers and through them the whole Tuner page of a
+    closed session stayed in memory."""
+    from rda_app.components import tuner_model
+    from rda_app.components.tuner_gains import GainEditor
+    editor = GainEditor()
+    editor.set_controller(tuner_model.paper_pid())
+    old = [weakref.ref(w) for row in editor.sliders.values() for w in row]
+    assert old
+    editor.set_controller(tuner_model.paper_pid())
+    gc.collect()
+    assert [r for r in old if r() is not None] == []
+    kept = [weakref.ref(w) for row in editor.sliders.values() for w in row]
+    editor.clear()
+    gc.collect()
+    assert [r for r in kept if r() is not None] == []
 
 
 def _liveness_ms(server, n=20):
