@@ -130,7 +130,7 @@ def compare_job(runs, dofs, reference=0, frame_run=0, report=None, cancel=None):
         for k, label in enumerate(cmp.labels):
             m, dm = cmp.metrics[k][d], cmp.difference_metrics[k][d]
             unit, (mx, rms, iae) = _display(d, cmp.units[d], [dm["max"], dm["rms"], m["IAE"]])
-            rows.append({"dof": d, "run": label, "overshoot": float(m["overshoot"]),
+            rows.append({"dof": d, "run": label, "index": k, "overshoot": float(m["overshoot"]),
                          "settling_time": float(m["settling_time"]), "IAE": float(iae), "max_diff": float(mx),
                          "rms_diff": float(rms), "unit": unit})
     run = parsed[frame_run]

@@ -62,12 +62,13 @@ def metrics_html(rows):
     if not rows:
         return '<p class="rda-scope-nometrics"><i>No comparison yet.</i></p>'
     body = "".join(
-        f'<tr data-dof="{esc(r["dof"])}" data-run="{k}"><td>{esc(r["dof"])}</td><td>{esc(r["run"])}</td>'
+        f'<tr data-dof="{esc(r["dof"])}" data-run="{r["index"]}"><td>{esc(r["dof"])}</td>'
+        f'<td title="{esc(r["run"])}">{r["index"] + 1}</td>'
         f'<td class="v">{_number(r["overshoot"])}</td><td class="v">{_number(r["settling_time"])}</td>'
         f'<td class="v">{_number(r["IAE"])}</td><td class="v" data-value="{r["max_diff"]!r}">'
         f'{_number(r["max_diff"])}</td><td class="v">{_number(r["rms_diff"])}</td><td>{esc(r["unit"])}</td></tr>'
-        for k, r in enumerate(rows))
-    return ('<table class="rda-scope-metrics"><thead><tr><th>DOF</th><th>Run</th><th>Overshoot [%]</th>'
+        for r in rows)
+    return ('<table class="rda-scope-metrics"><thead><tr><th>DOF</th><th>Run (list above)</th><th>Overshoot [%]</th>'
             '<th>Settling [s]</th><th>IAE [unit s]</th><th>max |diff|</th><th>RMS diff</th><th>Unit</th></tr>'
             f'</thead><tbody>{body}</tbody></table>')
 

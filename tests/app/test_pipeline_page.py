@@ -194,3 +194,17 @@ def test_view3d_decimates_a_long_run_honestly():
     L, W, H = data["body"]
     assert L * W * H == pytest.approx(50.0 / 1025.0, rel=1e-12) and L > W > H
     assert len(view_data(t[:500], eta[:500])["t"]) == 500
+
+
+def test_view3d_from_any_result():
+    """The 3-D view is reusable: any rda.simulate result (and a pipe) gives the same data as the page's."""
+    from rda_app.components.view3d import View3D
+    rov = rda.vehicles.load("rrc_rov2")
+    res = rda.simulate(rov, 5.0, controller=rda.control.NonlinearPID.default_for(rov), setpoint=[1, 0, 1, 0, 0, 0.3])
+    pipe = G.Pipeline.straight(10.0, depth=1.0)
+    view = View3D.from_result(res, pipe)
+    assert view.serial == 1 and view.data["serial"] == 1 and view.data["samples"] == len(res.t)
+    np.testing.assert_array_equal(view.data["psi"], res.eta[:, 5])
+    assert view.data["pipe"]["north"][-1] == pytest.approx(10.0, abs=1e-12)
+    view.show(None)
+    assert view.data is None and view.serial == 2
