@@ -61,6 +61,21 @@ class SweepSpec(NamedTuple):
     trace_point: int = 0
     n_poles: int = 0
     n_zeros: int = 0
+    plant: str = "thrusters"
+
+
+#: what the sweep is run on: label -> key of :func:`plant_arguments`
+PLANTS = {"Vehicle with its thrusters": "thrusters", "Vehicle alone (thrust inputs, no thruster lag)": "vehicle",
+          "Closed loop (PID, the vehicle's default gains)": "pid"}
+
+
+def plant_arguments(kind, vehicle):
+    """``controller=`` and ``actuators=`` of :func:`rda_core.build_plant` for a plant kind of :data:`PLANTS`."""
+    if kind == "vehicle":
+        return {"controller": None, "actuators": None}
+    if kind == "pid":
+        return {"controller": rda.control.PID.default_for(vehicle), "actuators": "default"}
+    return {"controller": None, "actuators": "default"}
 
 
 def _operating_inputs(spec, vehicle):
@@ -83,7 +98,7 @@ def run_sweep(spec, report=None, cancel=None):
                                    measured_input=spec.measured_input, quantization=spec.quantization,
                                    saturation=spec.saturation or None, deadband=spec.deadband,
                                    repeats=spec.repeats, trace_point=min(spec.trace_point, len(omega) - 1),
-                                   progress=report, cancel=cancel)
+                                   progress=report, cancel=cancel, **plant_arguments(spec.plant, vehicle))
     cmp = ident.compare_with_linear(fra)
     tr = fra.trace()
     table = fra.to_dataframe()
@@ -96,7 +111,8 @@ def run_sweep(spec, report=None, cancel=None):
             "gain_ci95": fra.gain_ci95, "phase_ci95": fra.phase_ci95, "repeats": spec.repeats,
             "trace": {"t": tr.t, "R": tr.R, "I": tr.I, "omega": tr.omega, "point": fra.trace_point},
             "wall_time": fra.wall_time, "engine": fra.engine, "input": fra.input, "output": fra.output,
-            "distortion": _distortion_text(spec), "measured_input": spec.measured_input, "fit": None}
+            "distortion": _distortion_text(spec), "measured_input": spec.measured_input, "fit": None,
+            "plant": spec.plant}
     if spec.n_poles > 0:
         fit = ident.fit_transfer_function(fra, n_poles=spec.n_poles, n_zeros=spec.n_zeros)
         part["fit"] = {"fitted": fit.fitted, "num": fit.num, "den": fit.den, "poles": fit.poles, "rms": fit.rms,
@@ -186,6 +202,8 @@ class IdentificationPage(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.picker = VehiclePicker()
+        self.plant = pn.widgets.Select(label="Plant", options=PLANTS, value="thrusters",
+                                       css_classes=["rda-ident-plant"])
         self.input = pn.widgets.Select(label="Input")
         self.output = pn.widgets.Select(label="Output")
         self.w_min = pn.widgets.FloatInput(label="Lowest frequency [rad/s]", value=0.01, start=1e-4, step=0.01,
@@ -242,17 +260,20 @@ class IdentificationPage(pn.viewable.Viewer):
         self.run_button.on_click(self.run)
         self.cancel_button.on_click(lambda _: self.cancel())
         self.picker.param.watch(lambda e: self._offer(), "vehicle")
+        self.plant.param.watch(lambda e: self._offer(), "value")
         self._offer()
 
     def _offer(self):
-        """Inputs and outputs of the chosen vehicle's plant (with its default thrusters)."""
+        """Inputs and outputs of the chosen vehicle's plant (thrusters, alone or in a closed loop)."""
         vehicle = self.picker.vehicle
         if vehicle is None:
             return
         try:
-            plant = rda.build_plant(vehicle)
-        except Exception:  # noqa: BLE001 - Run reports the problem
+            plant = rda.build_plant(vehicle, **plant_arguments(self.plant.value, vehicle))
+        except Exception as exc:  # noqa: BLE001 - shown; Run reports it again
+            self.alert.show(describe(f"Plant ({self.plant.value})", exc))
             return
+        self.alert.clear()
         self.input.options = list(plant.input_names)
         self.output.options = rda.identification.measurable_outputs(plant)
         self.input.value = plant.input_names[0]
@@ -296,7 +317,7 @@ class IdentificationPage(pn.viewable.Viewer):
                          saturation=float(need(self.saturation, 0.0, 1e7)),
                          deadband=float(need(self.deadband, 0.0, 1e7)), repeats=int(self.repeats.value),
                          trace_point=int(self.trace_point.value) - 1, n_poles=int(self.n_poles.value),
-                         n_zeros=int(self.n_zeros.value))
+                         n_zeros=int(self.n_zeros.value), plant=str(self.plant.value))
 
     async def run(self, event=None):
         """The sweep in a worker process; errors name the field and keep the previous results."""
@@ -388,8 +409,9 @@ class IdentificationPage(pn.viewable.Viewer):
             self._renderers[key].visible = visible
         gain, phase, traces = self._figures
         table = pd.DataFrame(part["rows"])
+        plant = {v: k for k, v in PLANTS.items()}.get(part.get("plant"), "")
         self.status.object = (f'<span class="rda-ident-summary" data-runs="{self.runs}">Sweep {self.runs}: '
-                              f'{esc(part["input"])} &rarr; {esc(part["output"])}, {len(part["omega"])} '
+                              f'{esc(plant)}, {esc(part["input"])} &rarr; {esc(part["output"])}, {len(part["omega"])} '
                               f'frequencies, {esc(part["engine"])} engine, {part["wall_time"]:.2f} s.</span>')
         self.notes.object = self._notes(part)
         self.download.disabled = not part.get("csv")
@@ -409,7 +431,7 @@ class IdentificationPage(pn.viewable.Viewer):
                           self.measured_input, self.trace_point, self.n_poles, self.n_zeros,
                           title="Measurement, distortion, fit", collapsed=True, sizing_mode="stretch_width",
                           css_classes=["rda-ident-options"])
-        controls = pn.Column(self.input, self.output, self.w_min, self.w_max, self.n_w, self.amplitude,
+        controls = pn.Column(self.plant, self.input, self.output, self.w_min, self.w_max, self.n_w, self.amplitude,
                              self.settle, self.cycles, self.noise, self.seed, options,
                              pn.Row(self.run_button, self.cancel_button), self.progress, self.alert, width=360)
         sweep = pn.Row(controls, pn.Column(self.status, self.body, sizing_mode="stretch_width"),

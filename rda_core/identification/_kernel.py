@@ -120,9 +120,6 @@ def sweep_kernel(wiring):
     return jit.compiled_module(source, "fra").sweep
 
 
-
-
-
 def etdrk4_coefficients(lam, h):
     """ETDRK4 coefficients (:func:`rda_core.jit.etdrk4_coefficients`, rows 0-6) and the three
     extra rows of Krogstad's ETDRK4-B, ``h phi2(z/2)``, ``h phi1(z)``, ``h phi2(z)`` (10, n)."""

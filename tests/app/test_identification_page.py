@@ -169,3 +169,14 @@ def test_huge_upload_and_bad_settings_are_refused_before_any_work():
     panel.dt.value = 2.0
     _fit(panel)
     assert "Sampling interval [s]: must be between" in panel.job.message.text and panel.fits == 0
+
+
+def test_plant_choice_offers_its_inputs():
+    page = IdentificationPage()
+    page.plant.value = "vehicle"
+    assert page.input.options == list(rda.vehicles.load("rrc_rov2").input_names)
+    page.plant.value = "pid"
+    assert page.input.value == "x_d" and "xi_x" in page.output.options and not page.alert.visible
+    assert page.spec().plant == "pid"
+    page.plant.value = "thrusters"
+    assert page.input.value == "c_T1"
