@@ -1,4 +1,4 @@
-"""Propeller thruster benchmark (issue 14): run ``python benchmarks/bench_propellers.py [--repeat N]``.
+"""Propeller thruster benchmark (issue 14): run ``python benchmarks/bench_propellers.py [--repeat N] [--page]``.
 
 RRC ROV II under the paper's PID (set point [0.5, 0, 1, 0, 0, 0], 100 s, the
 default method) with the ``axial_flow`` model on all four thrusters and each
@@ -29,9 +29,45 @@ def run(rov, pid, **kw):
     return res.wall_time, time.process_time() - cpu, res
 
 
+def page_latency(repeat):
+    """The Thrusters page's server-side work after a parameter change (the stages its update thread runs).
+
+    A constant of the edited model (axial_flow's J) changes each round, open loop and
+    under the combined controller: the response plots (``_args``, ``tm.response_data``,
+    ``_show``), then the steady-thrust curves, then the tracking table (8 runs, only when
+    the tracked model or its settings changed, as here).  Best of ``repeat``, wall and CPU.
+    """
+    from rda_app.components import thrusters_model as tm
+    from rda_app.pages.thrusters import ThrustersPage
+    page = ThrustersPage()
+    print("Thrusters page, a parameter change (server side, best of", repeat, "rounds):")
+    for drive in ("open_loop", "combined"):
+        page.drive.value = drive
+        best = {}
+        for k in range(repeat):
+            page.edits.setdefault("axial_flow", {})["J"] = 8.0e-4 * (1.0 + 0.01 * (k + 1))
+            marks = [(time.perf_counter(), time.process_time())]
+            spec, ths, drives, _ = page._args()
+            page._show(tm.response_data(ths, spec, drives), list(ths), spec)
+            marks.append((time.perf_counter(), time.process_time()))
+            page._show_steady(tm.steady_curves(ths, page._steady_fraction(spec), spec.u_a))
+            marks.append((time.perf_counter(), time.process_time()))
+            key, th, tspec = page._tracking_job()
+            page._show_tracking(key, tspec, tm.tracking(th, tspec))
+            marks.append((time.perf_counter(), time.process_time()))
+            for stage, j in (("response plots shown", 1), ("+ steady-thrust curves", 2),
+                             ("+ tracking table", 3)):
+                wall, cpu = marks[j][0] - marks[0][0], marks[j][1] - marks[0][1]
+                w0, c0 = best.get(stage, (float("inf"), float("inf")))
+                best[stage] = (min(w0, wall), min(c0, cpu))
+        for stage, (wall, cpu) in best.items():
+            print(f"  {drive:10s} {stage:26s} wall {wall * 1e3:7.1f} ms  cpu {cpu * 1e3:7.1f} ms")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--page", action="store_true", help="also time the Thrusters page's response to a change")
     args = ap.parse_args()
     rov = rda.vehicles.load("rrc_rov2")
     pid = rda.control.PID.paper()
@@ -54,6 +90,8 @@ def main():
         target = "  (target <= 5x)" if name.endswith("combined") else ""
         print(f"{name:28s} wall {wall * 1e3:7.1f} ms ({wall / w0:5.2f}x)  cpu {cpu * 1e3:7.1f} ms "
               f"({cpu / c0:5.2f}x){target}  nfev {res.nfev:5d}  x_max {res['x'].max():.4f} m")
+    if args.page:
+        page_latency(max(3, args.repeat // 3))
 
 
 if __name__ == "__main__":
