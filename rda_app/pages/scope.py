@@ -36,7 +36,7 @@ COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf")
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 NOTE_CSS = ".rda-scope-note { font-size: 0.8rem; color: #555; line-height: 1.25; margin: 0; }"
 TABLE_CSS = """
-table.rda-scope-metrics { border-collapse: collapse; font-size: 0.85rem; width: 100%; }
+table.rda-scope-metrics { border-collapse: collapse; font-size: 0.8rem; width: 100%; }
 table.rda-scope-metrics td, table.rda-scope-metrics th { padding: 2px 6px; border-bottom: 1px solid #dee2e6;
   text-align: left; }
 table.rda-scope-metrics td.v { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
@@ -62,14 +62,14 @@ def metrics_html(rows):
     if not rows:
         return '<p class="rda-scope-nometrics"><i>No comparison yet.</i></p>'
     body = "".join(
-        f'<tr data-dof="{esc(r["dof"])}" data-run="{r["index"]}"><td>{esc(r["dof"])}</td>'
+        f'<tr data-dof="{esc(r["dof"])}" data-run="{r["index"]}"><td>{esc(r["dof"])} [{esc(r["unit"])}]</td>'
         f'<td title="{esc(r["run"])}">{r["index"] + 1}</td>'
         f'<td class="v">{_number(r["overshoot"])}</td><td class="v">{_number(r["settling_time"])}</td>'
         f'<td class="v">{_number(r["IAE"])}</td><td class="v" data-value="{r["max_diff"]!r}">'
-        f'{_number(r["max_diff"])}</td><td class="v">{_number(r["rms_diff"])}</td><td>{esc(r["unit"])}</td></tr>'
+        f'{_number(r["max_diff"])}</td><td class="v">{_number(r["rms_diff"])}</td></tr>'
         for r in rows)
-    return ('<table class="rda-scope-metrics"><thead><tr><th>DOF</th><th>Run (list above)</th><th>Overshoot [%]</th>'
-            '<th>Settling [s]</th><th>IAE [unit s]</th><th>max |diff|</th><th>RMS diff</th><th>Unit</th></tr>'
+    return ('<table class="rda-scope-metrics"><thead><tr><th>DOF [unit]</th><th>Run</th><th>Overshoot [%]</th>'
+            '<th>Settling [s]</th><th>IAE [unit s]</th><th>max |diff|</th><th>RMS diff</th></tr>'
             f'</thead><tbody>{body}</tbody></table>')
 
 
