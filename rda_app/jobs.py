@@ -71,6 +71,9 @@ PRELOAD = ["panel.command", "rda_app.runner", "rda_app.preload"]  # rda_app.prel
 CANCEL_GRACE = 2.0
 #: niceness added to every worker (the server's event loop keeps priority)
 WORKER_NICE = 10
+#: kinds of short interactive jobs whose workers keep the server's priority (on a loaded machine a
+#: niced worker waits behind every other process: a slider's 25 ms response then takes seconds)
+INTERACTIVE = ("response",)
 #: seconds between a worker's checks that the server is still alive
 PARENT_POLL = 0.5
 
@@ -331,7 +334,7 @@ def _die_with_parent(server_pid):
     threading.Thread(target=watch, name="rda-parent-watch", daemon=True).start()
 
 
-def _worker(target, args, conn, progress, cancel, server_pid):
+def _worker(target, args, conn, progress, cancel, server_pid, nice=WORKER_NICE):
     """Body of the worker process.
 
     Runs ``target(*args, report, cancel)``, an iterator of results, sending
@@ -339,7 +342,7 @@ def _worker(target, args, conn, progress, cancel, server_pid):
     """
     _die_with_parent(server_pid)
     try:
-        os.nice(WORKER_NICE)
+        os.nice(nice)
     except (OSError, AttributeError):
         pass
 
@@ -547,8 +550,9 @@ class Job:
         if self.cancel.is_set():
             raise self._cancelled("cancelled before it started")
         recv, send = self._ctx.Pipe(duplex=False)
+        nice = 0 if self.kind in INTERACTIVE else WORKER_NICE
         proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel,
-                                                       os.getpid()), daemon=True)
+                                                       os.getpid(), nice), daemon=True)
         await asyncio.to_thread(proc.start)
         self.pid = proc.pid
         send.close()

@@ -321,7 +321,7 @@ class TunerPage(pn.viewable.Viewer):
             self._fail(_message(exc))
             return None
         try:
-            resp, res = tm.simulate(self.picker.vehicle, self.controller(), spec.t_final, self._reference())
+            resp, res = tm.simulate(self.picker.vehicle, spec.controller, spec.t_final, self._reference())
         except Exception as exc:  # noqa: BLE001
             self._fail(describe("Response", exc))
             return None
@@ -342,16 +342,26 @@ class TunerPage(pn.viewable.Viewer):
         except Exception as exc:  # noqa: BLE001
             self._fail(_message(exc))
             return
-        pn.state.execute(partial(self._run_response, spec))
+        job, seq = self._supersede()
+        pn.state.execute(partial(self._await_response, job, seq, spec))
 
-    async def _run_response(self, spec, then=None):
-        """``tm.response_job`` in a worker; a newer request supersedes this one (its job is cancelled
-        and whatever it still sends is dropped).  ``then(response)`` follows the shown response."""
+    def _supersede(self):
+        """A new response job and its number; the running one is cancelled and its parts will be dropped."""
         if self._response_job is not None:
             self._response_job.stop(SUPERSEDED)
         self._response_seq += 1
-        seq = self._response_seq
-        self._response_job = job = jobs.Job("response")
+        self._response_job = jobs.Job("response")
+        return self._response_job, self._response_seq
+
+    async def _run_response(self, spec, then=None):
+        """``tm.response_job`` of ``spec`` in a worker, superseding the running one.
+        ``then(response)`` follows the shown response."""
+        job, seq = self._supersede()
+        await self._await_response(job, seq, spec, then)
+
+    async def _await_response(self, job, seq, spec, then=None):
+        """Run response job ``seq``; its parts are shown while it is the latest; a failure of the
+        latest is a message (the plots keep the last run)."""
         try:
             await job.run(tm.response_job, (spec,), poll=RESPONSE_POLL,
                           on_part=lambda part: with_document_lock(self._show_part, seq, part, then,
