@@ -166,7 +166,8 @@ class SimulatePage(pn.viewable.Viewer):
         self._job = job = jobs.Job("simulation")
         await run_locked(self._set_running, True)
         try:
-            await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress)
+            await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress,
+                          on_queue=self._on_queue)
         except rda.SimulationCancelled as exc:
             await run_locked(self._fail, f"Cancelled: {exc}. The previous results are kept.", "warning")
         except Exception as exc:  # noqa: BLE001
@@ -185,6 +186,13 @@ class SimulatePage(pn.viewable.Viewer):
             with_document_lock(self._set_csv, part, on_error=self.internal_error)
         else:
             with_document_lock(self._show_result, part, on_error=self.internal_error)
+
+    def _on_queue(self, position):
+        """The job's place in the server's queue (1 = next), 0 once it runs (rda_app.jobs)."""
+        text = ("Running..." if position == 0 else "Waiting for a worker ("
+                + ("next in line" if position == 1 else f"{position - 1} ahead") + ")...")
+        with_document_lock(setattr, self.status, "object",
+                           f'<span class="rda-status" data-position="{position}">{text}</span>')
 
     def _set_csv(self, text):
         self.csv = text
