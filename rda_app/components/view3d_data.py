@@ -47,11 +47,15 @@ def view_data(t, eta, pipe=None, mass=100.0, limit=MAX_POINTS):
     """
     t = np.asarray(t, dtype=float)
     eta = np.asarray(eta, dtype=float).reshape(len(t), 6)
-    k = shown_indices(len(t), limit)
+    finite = np.flatnonzero(np.isfinite(t) & np.all(np.isfinite(eta), axis=1))
+    k = finite[shown_indices(len(finite), limit)]
     P = np.empty((0, 3)) if pipe is None else np.asarray(pipe, dtype=float).reshape(-1, 3)
+    P = P[np.all(np.isfinite(P), axis=1)]
     note = (f"All {len(t)} samples shown." if len(k) == len(t) else
             f"Decimated for display: {len(k)} of {len(t)} samples shown (every {k[1] - k[0]}-th and the last), "
-            f"at their exact values.")
+            f"at their exact values." if len(finite) == len(t) else
+            f"{len(t) - len(finite)} of {len(t)} samples are not finite numbers and are not drawn; "
+            f"{len(k)} shown.")
     cols = {name: eta[k, i].tolist() for i, name in enumerate(("north", "east", "depth", "phi", "theta", "psi"))}
     return {"t": t[k].tolist(), **cols, "samples": int(len(t)), "indices": k.tolist(),
             "pipe": {"north": P[:, 0].tolist(), "east": P[:, 1].tolist(), "depth": P[:, 2].tolist()},

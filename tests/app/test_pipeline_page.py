@@ -194,6 +194,9 @@ def test_view3d_decimates_a_long_run_honestly():
     L, W, H = data["body"]
     assert L * W * H == pytest.approx(50.0 / 1025.0, rel=1e-12) and L > W > H
     assert len(view_data(t[:500], eta[:500])["t"]) == 500
+    eta[7, 2] = np.nan                    # a diverged sample is not drawn, and the note says so
+    bad = view_data(t[:500], eta[:500])
+    assert len(bad["t"]) == 499 and 7 not in bad["indices"] and "1 of 500 samples are not finite" in bad["note"]
 
 
 def test_view3d_from_any_result():
