@@ -180,3 +180,25 @@ def test_plant_choice_offers_its_inputs():
     assert page.spec().plant == "pid"
     page.plant.value = "thrusters"
     assert page.input.value == "c_T1"
+
+
+def test_cancel_keeps_the_previous_results():
+    page = short_page(n_w=3)
+    asyncio.run(page.run())
+    assert page.runs == 1
+    before = dict(page.source.data)
+    page.w_min.value, page.n_w.value, page.settle.value, page.cycles.value = 0.01, 20, 5, 10   # seconds of work
+
+    first = page._job
+
+    async def scenario():
+        task = asyncio.ensure_future(page.run())
+        while not task.done() and (page._job is first or page._job.fraction <= 0.0):
+            await asyncio.sleep(0.02)                   # until the worker reports progress (an event)
+        assert not task.done() and page.running and not page.cancel_button.disabled
+        page.cancel()
+        await task
+    asyncio.run(scenario())
+    assert page.runs == 1 and not page.running and page.cancel_button.disabled
+    assert page.alert.visible and "Cancelled" in page.alert.text and "previous results are kept" in page.alert.text
+    np.testing.assert_array_equal(page.source.data["gm"], before["gm"])
