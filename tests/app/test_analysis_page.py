@@ -115,3 +115,74 @@ def test_dsrv_ranks_table_names_the_uncontrollable_x():
     assert ranks["controllable (staircase)"] == "4 of 5"
     assert ranks["uncontrollable modes"].split(":")[1].strip().startswith("x ")
 
+
+
+
+#: script in markup form, in the vehicle's name and in its thruster names (the inputs of the analysed plant)
+HOSTILE_NAME = "<img src=x onerror=alert(1)> ROV <script>alert(2)</script>"
+HOSTILE_THRUSTERS = ["<img src=x onerror=alert(3)>", "<script>alert(4)</script>", "T3 <b>bold</b>", "T4 & co"]
+#: what must never be markup in the report: every tag the payloads carry
+TAGS = ("<img", "<script", "<b>bold")
+
+
+def _hostile_rrc():
+    text = rda.vehicles.builtin_path("rrc_rov2").read_text(encoding="utf-8")
+    old_names = 'names = ["T1 port horizontal", "T2 starboard horizontal", "T3 inclined", "T4 inclined"]'
+    assert 'name = "RRC ROV II"' in text and old_names in text
+    text = text.replace('name = "RRC ROV II"', f"name = {json.dumps(HOSTILE_NAME)}", 1)
+    return text.replace(old_names, f"names = {json.dumps(HOSTILE_THRUSTERS)}", 1)
+
+
+def _strings(node, model=None):
+    """Every (Bokeh model name, attribute, string) of a serialised Bokeh document."""
+    if isinstance(node, dict):
+        model = node.get("name", model) if node.get("type") == "object" else model
+        for key, value in node.items():
+            if isinstance(value, str):
+                yield model, key, value
+            else:
+                yield from ((m, k if k != "attributes" else key, v) for m, k, v in _strings(value, model))
+    elif isinstance(node, list):
+        for value in node:
+            yield from _strings(value, model)
+
+
+def _report_parts(report):
+    """(the report's HTML outside its script blocks, [markup of every Bokeh Div], [every other string
+    of the embedded documents])."""
+    import html
+    import re
+    blocks = re.findall(r'<script type="application/json"[^>]*>(.*?)</script>', report, flags=re.S)
+    assert blocks, "no embedded Bokeh document"
+    divs, others = [], []
+    for block in blocks:
+        for model, key, value in _strings(json.loads(html.unescape(block))):
+            (divs if (model, key) == ("Div", "text") else others).append(value)
+    outside = re.sub(r"<script\b.*?</script>", "", report, flags=re.S)
+    return outside, divs, others
+
+
+def test_report_escapes_the_vehicle_and_thruster_names():
+    """A vehicle file's name and thruster names are data: in the HTML report (title, status, notes,
+    tables) they are only ever escaped text, never tags; figure titles, axis factors and hover data
+    (drawn as text by BokehJS) carry them as they are."""
+    import html
+    page = AnalysisPage()
+    assert asyncio.run(page.picker.check_upload(_hostile_rrc(), "hostile.toml"))
+    assert page.picker.vehicle.name == HOSTILE_NAME
+    asyncio.run(page.run())
+    assert not page.alert.visible, page.alert.object
+    assert page.dashboard is not None and page.runs == 1
+    inputs = page.dashboard.sys.input_labels
+    hostile_inputs = [n for n in inputs if any(tag in n for tag in TAGS)]
+    assert hostile_inputs, inputs  # the thruster names reached the analysed plant's input names
+    outside, divs, others = _report_parts(page.report_html())
+    assert not any(tag in outside for tag in TAGS)
+    markup = "".join(divs)
+    assert not any(tag in markup for tag in TAGS), [t for t in TAGS if t in markup]
+    # present, escaped: the title, and every hostile input name in the status line and the tables
+    assert f"<h1>RDA analysis: {html.escape(HOSTILE_NAME)}</h1>" in markup
+    for name in hostile_inputs:
+        assert html.escape(name) in markup, name
+    assert any(name in s for s in others for name in hostile_inputs)  # the figures show the names as text
+    assert not any(tag in page.status.object for tag in TAGS)
