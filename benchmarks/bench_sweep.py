@@ -8,8 +8,11 @@ Monte Carlo of RRC ROV II under the paper's PID over 100 s (the default bounds),
    machine (one worker per CPU, one thread each), checked bit for bit against 1;
 
 and prints samples x simulated seconds per wall second for each, their ratio,
-and the overhead per chunk (the cluster's time for one tiny chunk against the
-same chunk in process).  Timings are measurements, never assertions.
+the time to start the LocalCluster, and the overhead per chunk: K chunks of one
+sample x 1 s on the cluster (``wall x workers / K`` each) against the same chunks
+one after the other in this process (``wall / K``).  The machine may be shared:
+the load average (``os.getloadavg``, what ``uptime`` prints) is reported before and
+after.  Timings are measurements, never assertions.
 """
 
 import argparse
@@ -25,10 +28,14 @@ from rda_core import robustness
 T_FINAL = 100.0
 
 
-def run(rov, n, **kw):
+def run(rov, n, t_final=T_FINAL, **kw):
     t0 = time.perf_counter()
-    mc = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, n, seed=1, nominal=False, n_points=51, **kw)
+    mc = robustness.monte_carlo(rov, rda.control.PID.paper(), t_final, n, seed=1, nominal=False, n_points=51, **kw)
     return mc, time.perf_counter() - t0
+
+
+def load():
+    return "load average " + ", ".join(f"{v:.2f}" for v in os.getloadavg()) + " (1, 5, 15 min)"
 
 
 def main():
@@ -39,15 +46,17 @@ def main():
     import distributed
     n, cpus = args.samples, os.cpu_count()
     print(f"RDA sweep benchmark on {platform.machine()} CPython {platform.python_version()}, {cpus} CPUs, "
-          f"{n:,} samples x {T_FINAL:g} s")
+          f"{n:,} samples x {T_FINAL:g} s; {load()}")
     rov = rda.vehicles.load("rrc_rov2")
     run(rov, 8)                                       # kernels loaded
     single, wall1 = run(rov, n)
     print(f"single process, one batch:   {wall1:8.2f} s  {n * T_FINAL / wall1:12,.0f} sample-s per s")
     # one numba thread per worker: the workers, not numba's threads, share the CPUs
+    t0 = time.perf_counter()
     with distributed.LocalCluster(n_workers=cpus, threads_per_worker=1, processes=True, dashboard_address=None,
                                   silence_logs=40, env={"NUMBA_NUM_THREADS": "1"}) as cluster, \
             distributed.Client(cluster) as client:
+        print(f"LocalCluster of {cpus} workers started in {time.perf_counter() - t0:.2f} s")
         run(rov, 8, executor=client, chunk_size=4)    # workers load the kernels
         chunk = args.chunk or max(50, n // (8 * cpus))
         dist, wall2 = run(rov, n, executor=client, chunk_size=chunk)
@@ -55,10 +64,14 @@ def main():
         print(f"LocalCluster, chunks of {chunk}: {wall2:8.2f} s  {n * T_FINAL / wall2:12,.0f} sample-s per s"
               f"  (bit for bit: {same})")
         print(f"cluster / single process:    {wall1 / wall2:8.2f} x")
-        _, tiny_in = run(rov, 10)
-        _, tiny_out = run(rov, 10, executor=client, chunk_size=10)
-        print(f"overhead per chunk:          {max(0.0, tiny_out - tiny_in) * 1e3:8.1f} ms "
-              f"(a 10-sample chunk: {tiny_out * 1e3:.0f} ms on the cluster, {tiny_in * 1e3:.0f} ms in process)")
+        k = 20 * cpus
+        _, serial = run(rov, k, t_final=1.0, chunk_size=1)
+        _, spread = run(rov, k, t_final=1.0, executor=client, chunk_size=1)
+        per_in, per_out = serial / k, spread * cpus / k
+        print(f"overhead per chunk:          {(per_out - per_in) * 1e3:8.1f} ms "
+              f"({k} chunks of 1 sample x 1 s: {per_out * 1e3:.1f} ms each on a worker, {per_in * 1e3:.1f} ms "
+              "in process)")
+    print(f"after: {load()}")
 
 
 if __name__ == "__main__":
