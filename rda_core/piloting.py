@@ -379,8 +379,12 @@ class PilotSimulator:
             f = f + f_a
         return self._cmap(f[None])[0]
 
-    def signals(self):
-        """The current values ``{name: value}`` of :meth:`signal_names` (SI units, radians)."""
+    def signals(self, pipe_errors=True):
+        """The current values ``{name: value}`` of :meth:`signal_names` (SI units, radians).
+
+        ``pipe_errors=False`` leaves out ``cross_track`` and ``vertical_error``
+        (:meth:`pipe_errors` computes them for many samples at once).
+        """
         xp = self.x[:self._n_p]
         out = self.plant.outputs(np.array([self.t]), xp[None], self.commands()[None])
         values = dict(zip(self.plant.state_names, xp))
@@ -388,10 +392,24 @@ class PilotSimulator:
         tau = out.get("tau")
         values.update(zip(TAU_NAMES, tau[0] if tau is not None else np.full(6, np.nan)))
         values.update({f"d_{a}": d for a, d in zip(AXES, self.demand)})
-        if self.pipeline is not None:
-            pr = self.pipeline.project(xp[6:9][None])
-            values.update({"cross_track": pr.cross[0], "vertical_error": pr.vertical[0]})
-        return {k: float(v) for k, v in values.items()}
+        values = {k: float(v) for k, v in values.items()}
+        if self.pipeline is not None and pipe_errors:
+            cross, vertical = self.pipe_errors(xp[None, 6:9])
+            values.update({"cross_track": float(cross[0]), "vertical_error": float(vertical[0])})
+        return values
+
+    def pipe_errors(self, positions):
+        """Cross-track and vertical errors [m] of NED positions (m, 3) [m] from the pipe (rda.guidance).
+
+        Returns
+        -------
+        cross, vertical : ndarray (m,)
+            > 0 right of the pipe, below it (:class:`rda_core.guidance.path.Projection`).
+        """
+        if self.pipeline is None:
+            raise ConfigurationError("this piloted simulation has no pipeline")
+        pr = self.pipeline.project(np.asarray(positions, dtype=float).reshape(-1, 3))
+        return pr.cross, pr.vertical
 
 
 class RealTimeClock:

@@ -7,7 +7,11 @@ give full demands while held; the first gamepad's sticks (standard mapping:
 left stick surge and sway, right stick yaw and heave) give proportional ones,
 with a dead zone of 0.1.  Every change sets :attr:`PilotInput.demand` and
 increments :attr:`PilotInput.seq`; the browser keeps the time each ``seq``
-was sent (``window.__rdaPilotSent``), for the latency benchmark.
+was sent (``window.__rdaPilotSent``), for the latency benchmark.  Flow
+control: at each animation frame in which the plan view's vehicle source
+(``rda-pilot-vehicle``) holds a new ``frame`` number, the browser sets
+:attr:`PilotInput.acked` to it, so the server never sends faster than the
+browser draws.
 """
 
 from pathlib import Path
@@ -28,7 +32,15 @@ class PilotInput(pn.custom.JSComponent):
     demand = param.List(default=[0.0, 0.0, 0.0, 0.0], item_type=(int, float),
                         doc="Surge, sway, heave, yaw demands in [-1, 1].")
     seq = param.Integer(default=0, doc="Number of demand changes the browser sent.")
+    acked = param.Integer(default=0, doc="The last plot update (``frame``) the browser has drawn.")
+    readout = param.Dict(default={}, doc="Readouts: ``rows`` [(label, text)] and t, ticks, rt, held, running "
+                                         "(written as text, and as data-* attributes of the table for tests).")
+
+    #: processed at once, not after Panel's 50 ms debounce of browser-side changes (a pilot's key is urgent)
+    _priority_changes = ["demand", "seq", "acked"]
 
     _esm = SCRIPT
 
-    _stylesheets = [".rda-pilot-gamepad { font-size: 0.8rem; color: #555; }"]
+    _stylesheets = [".rda-pilot-gamepad { font-size: 0.8rem; color: #555; display: block; margin: 2px 0 4px; }",
+                    ".rda-pilot-readout { font-variant-numeric: tabular-nums; font-size: 0.95rem; margin: 0; "
+                    "border-collapse: collapse; } .rda-pilot-readout td { padding: 1px 8px 1px 0; }"]

@@ -12,7 +12,6 @@ model already on the page goes through :func:`rda_app.document.with_document_loc
 
 import math
 
-import panel as pn
 from bokeh.models import ColumnDataSource
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
@@ -51,7 +50,8 @@ class PilotPlots:
     def __init__(self, signals):
         self.pipe = ColumnDataSource({"north": [], "east": []}, name="rda-pilot-pipe")
         self.track = ColumnDataSource({k: [] for k in TRACK_COLUMNS}, name="rda-pilot-track")
-        self.vehicle = ColumnDataSource({"north": [0.0], "east": [0.0], "angle": [0.0]}, name="rda-pilot-vehicle")
+        self.vehicle = ColumnDataSource({"north": [0.0], "east": [0.0], "angle": [0.0], "frame": [0]},
+                                        name="rda-pilot-vehicle")
         self.plan = figure(title="Plan view", height=420, sizing_mode="stretch_width", match_aspect=True,
                            x_axis_label="east, y [m]", y_axis_label="north, x [m]", tools=TOOLS)
         self.plan.line("east", "north", source=self.pipe, color="#8c564b", line_width=4, alpha=0.6,
@@ -98,19 +98,21 @@ class PilotPlots:
         self.track.data = {k: [] for k in TRACK_COLUMNS}
         self.scope.data = {k: [] for k in self.scope.data}
 
-    def push(self, t, values, seq):
-        """Stream one sample: ``values`` ``{name: value}`` in SI units (the run's signals)."""
-        north, east, depth, psi = values["x"], values["y"], values["z"], values["psi"]
-        self.track.stream({"t": [t], "north": [north], "east": [east], "depth": [depth], "seq": [seq]},
-                          rollover=ROLLOVER)
-        # a triangle marker points up (north) at angle 0; Bokeh's angle is anticlockwise, psi clockwise
-        self.vehicle.data = {"north": [north], "east": [east], "angle": [-psi]}
-        self.scope.stream({"t": [t], **{k: [display_value(values[k], u)] for k, u in self.units.items()}},
-                          rollover=ROLLOVER)
+    def push(self, samples, frame):
+        """Stream samples ``[(t, values, seq), ...]`` (``values`` ``{name: value}`` in SI units) as one update.
 
-    def panel(self):
-        return pn.Column(pn.pane.Bokeh(self.plan, sizing_mode="stretch_width"),
-                         sizing_mode="stretch_width")
+        ``frame`` numbers the update (the vehicle source's ``frame`` column; the
+        browser acknowledges the frames it has drawn).
+        """
+        t = [s[0] for s in samples]
+        rows = [s[1] for s in samples]
+        self.track.stream({"t": t, "north": [v["x"] for v in rows], "east": [v["y"] for v in rows],
+                           "depth": [v["z"] for v in rows], "seq": [s[2] for s in samples]}, rollover=ROLLOVER)
+        last = rows[-1]
+        # a triangle marker points up (north) at angle 0; Bokeh's angle is anticlockwise, psi clockwise
+        self.vehicle.data = {"north": [last["x"]], "east": [last["y"]], "angle": [-last["psi"]], "frame": [frame]}
+        self.scope.stream({"t": t, **{k: [display_value(v[k], u) for v in rows] for k, u in self.units.items()}},
+                          rollover=ROLLOVER)
 
 
 def heading_deg(psi):

@@ -17,12 +17,11 @@ import time
 
 import panel as pn
 import param
-from bokeh.models import Div
 
 import rda_core as rda
 from rda_app.components.errors import describe
 from rda_app.components.pilot_input import KEY_MAP, PilotInput
-from rda_app.components.pilot_plots import PilotPlots, heading_deg
+from rda_app.components.pilot_plots import ROLLOVER, PilotPlots, heading_deg
 from rda_app.components.text import Message, esc
 from rda_app.document import with_document_lock
 from rda_core.piloting import DEFAULT_TICK, Assists, PilotSimulator, RealTimeClock
@@ -42,9 +41,10 @@ PIPES = {
 }
 DEFAULT_SCOPE = ("u", "v", "w")
 CURRENT_LIMIT = 2.0  # m/s
-READOUT_CSS = """
-.rda-pilot-readout { font-variant-numeric: tabular-nums; font-size: 0.95rem; margin: 0; }
-.rda-pilot-readout td { padding: 1px 8px 1px 0; }
+#: updates sent to the browser and not yet drawn, at most: beyond, samples wait and go in one update, so a
+#: busy browser gets fresh data, never a growing queue (the simulation keeps real time regardless)
+MAX_IN_FLIGHT = 2
+KEYS_CSS = """
 .rda-pilot-keys { font-size: 0.85rem; margin: 0; border-collapse: collapse; }
 .rda-pilot-keys td { padding: 1px 8px 1px 0; vertical-align: top; }
 .rda-pilot-keys td:first-child { white-space: nowrap; }
@@ -108,10 +108,6 @@ class PilotPage(pn.viewable.Viewer):
         self.reset_button = pn.widgets.Button(label="Reset", css_classes=["rda-pilot-reset"], width=110)
         self.input = PilotInput(sizing_mode="stretch_width")
         self.message = Message(css_classes=["rda-pilot-message"])
-        # a Bokeh Div, not an HTML pane: its text goes out with the plots' streams, at every tick
-        self.readout_div = Div(text="", sizing_mode="stretch_width", stylesheets=[READOUT_CSS],
-                               css_classes=["rda-pilot-readouts"])
-        self.readout = pn.pane.Bokeh(self.readout_div, sizing_mode="stretch_width")
         self.clock = RealTimeClock(DEFAULT_TICK)
         self.sim = None
         self.plots = None
@@ -119,7 +115,10 @@ class PilotPage(pn.viewable.Viewer):
                                                    sizing_mode="stretch_width",
                                                    css_classes=["rda-pilot-scope-choice"])
         self._callback = None
-        self._seq = 0
+        self._pending = []          # samples stepped, not sent yet
+        self._frame = 0             # updates sent (the browser acknowledges those drawn: input.acked)
+        doc = pn.state.curdoc
+        self._flow_control = doc is not None and doc.session_context is not None
         self._build()
         self.start.param.watch(lambda e: self.set_running(e.new), "value")
         self.reset_button.on_click(lambda _: self.reset())
@@ -129,9 +128,9 @@ class PilotPage(pn.viewable.Viewer):
             w.param.watch(lambda e: self._assists_changed(), "value")
         self.real_time.param.watch(lambda e: self._real_time_changed(), "value")
         self.input.param.watch(self._on_demand, "demand")
+        self.input.param.watch(lambda e: self._on_acked(), "acked")
         self.scope_choice.param.watch(lambda e: self._show_scope(), "value")
-        doc = pn.state.curdoc
-        if doc is not None and doc.session_context is not None:
+        if self._flow_control:
             pn.state.on_session_destroyed(self._session_destroyed)
 
     # ------------------------------------------------------------------ building
@@ -178,6 +177,7 @@ class PilotPage(pn.viewable.Viewer):
             return
         self.message.clear()
         self.set_running(False)
+        self._pending = []
         self.sim = sim
         names = sim.signal_names()
         self.plots.set_signals(names)
@@ -206,8 +206,6 @@ class PilotPage(pn.viewable.Viewer):
         except rda.RDAError as exc:
             self.sim.set_demand([0.0, 0.0, 0.0, 0.0])
             self.message.show(describe("Pilot input", exc))
-            return
-        self._seq = self.input.seq
 
     def set_running(self, on):
         """Start or pause the simulation (the periodic callback of this session)."""
@@ -232,6 +230,7 @@ class PilotPage(pn.viewable.Viewer):
         def do():
             self.set_running(False)
             self.sim.reset()
+            self._pending = []
             self.plots.clear()
             self._update_readout()
         with_document_lock(do)
@@ -279,16 +278,35 @@ class PilotPage(pn.viewable.Viewer):
             return 0
         self.ticks += n
         self.clock.record(now, self.sim.t)
-        with_document_lock(self._show_state)
+        # the browser sends a change's demand, then its seq: a seq seen here has its demand applied
+        self._pending.append((self.sim.t, self.sim.signals(pipe_errors=False), self.input.seq))
+        del self._pending[:-ROLLOVER]
+        if not self._flow_control or self._frame - self.input.acked < MAX_IN_FLIGHT:
+            with_document_lock(self._show_state)
         return n
 
-    def _show_state(self):
-        self.plots.push(self.sim.t, self.sim.signals(), getattr(self, "_seq", 0))
-        self._update_readout()
+    def _on_acked(self):
+        """The browser drew an update: send what waits, if anything."""
+        if self._pending and self._frame - self.input.acked < MAX_IN_FLIGHT:
+            with_document_lock(self._show_state)
 
-    def _update_readout(self):
+    def _show_state(self):
+        """Send the samples not shown yet as one update (flow control: at most MAX_IN_FLIGHT not yet drawn)."""
+        if not self._pending:
+            return
+        self._frame += 1
+        if self.sim.pipeline is not None:       # one projection for the whole update
+            cross, vertical = self.sim.pipe_errors([[v["x"], v["y"], v["z"]] for _, v, _ in self._pending])
+            for (_, v, _), c, e in zip(self._pending, cross, vertical):
+                v.update(cross_track=float(c), vertical_error=float(e))
+        self.plots.push(self._pending, self._frame)
+        self._update_readout(self._pending[-1][1])
+        self._pending = []
+
+    def _update_readout(self, s=None):
+        """The readouts, from the signals ``s`` of the current state (computed if not given)."""
         sim = self.sim
-        s = sim.signals()
+        s = sim.signals() if s is None else s
         speed = math.hypot(s["u"], s["v"])
         held = ", ".join(sim.held) or "none"
         rt = self.clock.factor()
@@ -298,11 +316,11 @@ class PilotPage(pn.viewable.Viewer):
                  f"(asked {sim.real_time:g} x)")]
         if "cross_track" in s:
             rows.insert(4, ("cross-track", f"{s['cross_track']:.2f} m"))
-        body = "".join(f"<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>" for k, v in rows)
-        held_at = " ".join(f"{k}={v!r}" for k, v in sim.held.items())
-        self.readout_div.text = (f'<table class="rda-pilot-readout" data-t="{sim.t!r}" data-ticks="{self.ticks}" '
-                               f'data-rt="{rt!r}" data-held="{esc(held_at)}" data-running="{int(self.running)}">'
-                               f'{body}</table>')
+        # a parameter of the input component, which writes it as text into its own table: not an HTML pane
+        # or a Bokeh Div, whose every change makes BokehJS lay the whole page out again
+        self.input.readout = {"rows": [list(r) for r in rows], "t": sim.t, "ticks": self.ticks,
+                              "rt": None if math.isnan(rt) else rt, "running": self.running,
+                              "held": " ".join(f"{k}={v!r}" for k, v in sim.held.items())}
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):
@@ -312,8 +330,8 @@ class PilotPage(pn.viewable.Viewer):
             pn.pane.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
             self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe,
             pn.Row(self.start, self.reset_button),
-            pn.pane.HTML(key_map_html(), stylesheets=[READOUT_CSS], sizing_mode="stretch_width"),
-            self.input, self.message, self.readout, width=340)
+            pn.pane.HTML(key_map_html(), stylesheets=[KEYS_CSS], sizing_mode="stretch_width"),
+            self.message, self.input, width=340)
         scope = pn.Column(self.scope_choice, self.scope_pane, sizing_mode="stretch_width")
         return pn.Row(controls, pn.Column(self.plan_pane, scope, sizing_mode="stretch_width"),
                       sizing_mode="stretch_width")

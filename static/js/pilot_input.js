@@ -23,7 +23,7 @@ function stick(value) {
   return Math.round(Math.sign(value) * Math.min(1, (a - DEAD_ZONE) / (1 - DEAD_ZONE)) * 100) / 100;
 }
 
-export function render({ model, el }) {
+export function render({ model, el, view }) {
   const down = new Set();
   let pad = [0, 0, 0, 0];
   let last = [0, 0, 0, 0];
@@ -32,6 +32,26 @@ export function render({ model, el }) {
   status.className = "rda-pilot-gamepad";
   status.textContent = "No gamepad (press a button on one to connect it).";
   el.appendChild(status);
+  const table = document.createElement("table");
+  table.className = "rda-pilot-readout";
+  el.appendChild(table);
+
+  // readouts: text only (textContent), never markup
+  function showReadout() {
+    const r = model.readout || {};
+    const rows = r.rows || [];
+    while (table.rows.length > rows.length) table.deleteRow(-1);
+    rows.forEach(([label, text], i) => {
+      const row = table.rows[i] || table.insertRow();
+      while (row.cells.length < 2) row.insertCell();
+      if (row.cells[0].textContent !== label) row.cells[0].textContent = label;
+      if (row.cells[1].textContent !== text) row.cells[1].textContent = text;
+    });
+    table.dataset.t = String(r.t); table.dataset.ticks = String(r.ticks);
+    table.dataset.rt = String(r.rt); table.dataset.held = r.held || ""; table.dataset.running = r.running ? "1" : "0";
+  }
+  showReadout();
+  model.on("readout", showReadout);
 
   function keyDemand() {
     const plus = [0, 0, 0, 0], minus = [0, 0, 0, 0];
@@ -78,6 +98,17 @@ export function render({ model, el }) {
   }
   function onPad() { if (frame === null) poll(); }
 
+  // flow control: acknowledge each plot update once it is in the page (the frame it is drawn in)
+  let ackFrame = null;
+  function ack() {
+    ackFrame = requestAnimationFrame(ack);
+    const doc = (view && view.model && view.model.document) || (window.Bokeh && window.Bokeh.documents[0]);
+    const source = doc && doc.get_model_by_name("rda-pilot-vehicle");
+    const shown = source && source.data.frame ? source.data.frame[0] : 0;
+    if (shown !== model.acked) model.acked = shown;
+  }
+  ack();
+
   window.addEventListener("keydown", onDown);
   window.addEventListener("keyup", onUp);
   window.addEventListener("blur", onBlur);
@@ -89,5 +120,6 @@ export function render({ model, el }) {
     window.removeEventListener("blur", onBlur);
     window.removeEventListener("gamepadconnected", onPad);
     if (frame !== null) cancelAnimationFrame(frame);
+    cancelAnimationFrame(ackFrame);
   });
 }

@@ -40,11 +40,13 @@ def test_keys_move_the_vehicle_and_the_sources_follow(page):
     assert track["north"][-1] == pytest.approx(page.sim.eta[0]) and track["north"][-1] > 0.3
     scope = page.plots.scope.data
     assert scope["u"][-1] == pytest.approx(page.sim.nu[0]) and abs(scope["psi"][-1]) < 1e-3   # deg
-    assert 'data-ticks="40"' in page.readout_div.text and "held" in page.readout_div.text
+    readout = page.input.readout
+    assert readout["ticks"] == 40 and readout["t"] == page.sim.t and readout["running"]
+    assert dict(readout["rows"])["depth z"] == f"{page.sim.eta[2]:.2f} m"
     page.input.param.update(demand=[0.0, 0.0, 0.0, 0.0], seq=2)
     ticks(page, 2, t0=1010.0)
     assert set(page.sim.held) == {"x", "y", "z", "psi"}
-    assert 'data-held="x=' in page.readout_div.text
+    assert page.input.readout["held"].startswith("x=")
 
 
 def test_scope_draws_the_chosen_signals_in_display_units(page):

@@ -1,6 +1,7 @@
 """Pilot page in a real browser: scripted key presses fly the vehicle; releasing them, station keeping
 holds it where it was; closing the tab stops the session's simulation (the server says so in its log)."""
 
+import math
 import time
 
 import pytest
@@ -35,15 +36,20 @@ def start(page, real_time=None):
         page.locator(".rda-pilot-real-time select").select_option(label=real_time)
     page.locator(".rda-pilot-start button").click()
     page.wait_for_function(ROWS_JS, arg=[3], timeout=60_000)
-    page.locator(".rda-pilot-readouts").click()          # keys go to the page, not to a field
+    page.locator(".rda-pilot-readout").click()          # keys go to the page, not to a field
 
 
-def wait_held(page, dof):
-    """Wait until an assist holds ``dof``; the held set points ``{dof: value}`` [m, rad]."""
-    readout = page.locator(f".rda-pilot-readout[data-held*='{dof}=']")
-    readout.wait_for(state="attached", timeout=60_000)
-    text = readout.get_attribute("data-held")
-    return {k: float(v) for k, v in (item.split("=") for item in text.split())}
+def wait_held(page, dof, beyond):
+    """Wait until an assist holds ``dof`` at a set point beyond ``beyond`` [m]; all the held set points."""
+    readout = page.locator(".rda-pilot-readout")
+    deadline = time.monotonic() + 60
+    while True:                                                # polling the page for the event, bounded
+        text = readout.get_attribute("data-held") or ""
+        hold = {k: float(v) for k, v in (item.split("=") for item in text.split())}
+        if hold.get(dof, -math.inf) > beyond:
+            return hold
+        assert time.monotonic() < deadline, f"no hold of {dof} beyond {beyond}: {text!r}"
+        page.wait_for_timeout(50)
 
 
 def test_keys_fly_the_vehicle_and_station_keeping_holds_it(open_app):
@@ -54,16 +60,15 @@ def test_keys_fly_the_vehicle_and_station_keeping_holds_it(open_app):
     wait_last(page, "d.north > 0.3 && d.scope_d_surge === 1")
     assert abs(last(page, "east")) < 0.01
     page.keyboard.up("KeyW")
-    hold = wait_held(page, "x")
-    assert set(hold) == {"x", "y", "z", "psi"} and hold["x"] > 0.3
+    hold = wait_held(page, "x", 0.3)
+    assert set(hold) == {"x", "y", "z", "psi"}
     # it comes back to where the key was released (it overshoots: the set point is taken while moving), and stops
     wait_last(page, f"Math.abs(d.north - {hold['x']!r}) < 0.02 && Math.abs(d.scope_u) < 0.002")
     assert abs(last(page, "east") - hold["y"]) < 0.02
     page.keyboard.down("KeyD")                                 # sway to starboard: east grows
     wait_last(page, "d.east > 0.2 && d.scope_d_sway === 1")
     page.keyboard.up("KeyD")
-    hold = wait_held(page, "y")
-    assert hold["y"] > 0.2
+    hold = wait_held(page, "y", 0.2)
     wait_last(page, f"Math.abs(d.east - {hold['y']!r}) < 0.02 && Math.abs(d.scope_v) < 0.002")
 
 
