@@ -297,6 +297,7 @@ class IdentificationPage(pn.viewable.Viewer):
                              f"rad/s), got {self.w_min.value:g}")
         need(self.n_w, 1, 200)
         need(self.amplitude, above=0.0)
+        need(self.amplitude, 0.0, 1e7)
         need(self.settle, 0, 1000)
         need(self.cycles, 1, 1000)
         need(self.noise, 0.0, 1e6)

@@ -48,6 +48,8 @@ def test_sweep_points_are_the_cores():
     ("w_min", 5.0, "Lowest frequency [rad/s]: must be below the highest"),
     ("noise", -1.0, "Output noise (std, output unit): must be between 0"),
     ("w_max", None, "Highest frequency [rad/s]: give a value"),
+    ("amplitude", 1e300, "Amplitude (input unit): must be between 0 and 1e+07, got 1e+300"),
+    ("trace_point", 9, "Correlator traces of point (1 = lowest frequency): must be between 1 and 3"),
 ])
 def test_bad_settings_are_named_and_nothing_runs(field, value, words):
     page = short_page(**{field: value})
@@ -202,3 +204,12 @@ def test_cancel_keeps_the_previous_results():
     assert page.runs == 1 and not page.running and page.cancel_button.disabled
     assert page.alert.visible and "Cancelled" in page.alert.text and "previous results are kept" in page.alert.text
     np.testing.assert_array_equal(page.source.data["gm"], before["gm"])
+
+
+def test_two_sessions_keep_their_own_uploads_and_results():
+    one, two = IdentificationPage(), IdentificationPage()
+    one.damping.source_select.value = "upload"
+    one.damping.upload.upload = {"serial": 1, "filename": "mine.csv", "size": 10, "text": "t,u,X\n"}
+    assert one.damping._filename == "mine.csv" and two.damping._filename == ""
+    assert two.damping.source_select.value == "simulation"
+    assert one.source is not two.source and one.damping.residual_source is not two.damping.residual_source
