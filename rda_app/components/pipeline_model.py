@@ -5,8 +5,9 @@ Nothing here imports Panel: :func:`tracking_job` runs in a worker process
 
 * the pipe: ``rda.guidance.Pipeline.straight / s_bend / from_waypoints /
   seabed`` (:func:`build_pipe`);
-* the run: ``rda.simulate(vehicle, T, controller=Cls.default_for(vehicle),
-  guidance=rda.guidance.LineOfSight(pipe, lookahead, speed, integral),
+* the run: ``rda.simulate(vehicle, T, controller=Cls.default_for(vehicle)``
+  (SlidingMode: ``horizontal="surge"``, :func:`path_controller`),
+  ``guidance=rda.guidance.LineOfSight(pipe, lookahead, speed, integral, offset=shift),
   current=rda.Current(speed, radians(direction)))`` (:func:`simulate`);
 * what is shown: ``rda.guidance.cross_track_error``, ``tracking_summary``,
   ``altitude`` and ``LineOfSight.setpoints`` (:func:`output`).
@@ -16,6 +17,7 @@ closures, so the worker rebuilds it from its :class:`PipeSpec`).
 """
 
 import functools
+import inspect
 import math
 from typing import NamedTuple
 
@@ -78,6 +80,7 @@ FIELDS = {
     "lookahead": Field("Look-ahead distance", "m", 0.0, 100.0, 3.0, low_open=True),
     "speed": Field("Speed along the pipe", "m/s", 0.0, 2.0, 0.2, low_open=True),
     "integral": Field("ILOS gain", "m/s", 0.0, 10.0, 0.5),
+    "shift": Field("ILOS set-point shift", "m/s", 0.0, 10.0, 0.0),
     "current_speed": Field("Current speed", "m/s", 0.0, 2.0, 0.2),
     "current_direction": Field("Current direction", "deg", -360.0, 360.0, 90.0),
     "duration": Field("Duration", "s", 1.0, 3600.0, 300.0),
@@ -86,7 +89,7 @@ FIELDS = {
 #: the fields of each pipe kind (the table of points is separate)
 KIND_FIELDS = {"straight": ("length", "depth", "heading"), "s_bend": ("length", "offset", "depth", "radius"),
                "waypoints": ("wp_radius",), "seabed": ("altitude",)}
-TRACKING_FIELDS = ("lookahead", "speed", "integral", "current_speed", "current_direction", "duration")
+TRACKING_FIELDS = ("lookahead", "speed", "integral", "shift", "current_speed", "current_direction", "duration")
 
 #: tables of points: columns (title, low, high)
 WAYPOINT_COLUMNS = (("x north [m]", -1e5, 1e5), ("y east [m]", -1e5, 1e5), ("z depth [m]", 0.0, 1000.0))
@@ -188,17 +191,26 @@ class TrackingSpec(NamedTuple):
     current_speed: float
     current_direction: float     # [deg], towards, from north
     t_final: float
+    shift: float = 0.0           # ILOS offset [m/s]: the integral also shifts the position set point
 
     def guidance(self, pipe=None):
-        """``rda.guidance.LineOfSight(pipe, lookahead, speed, integral)``."""
+        """``rda.guidance.LineOfSight(pipe, lookahead, speed, integral, offset=shift)``."""
         return G.LineOfSight(pipe if pipe is not None else build_pipe(self.pipe), lookahead=self.lookahead,
-                             speed=self.speed, integral=self.integral)
+                             speed=self.speed, integral=self.integral, offset=self.shift)
 
     def current(self):
         """``rda.Current(speed, radians(direction))``, or None without current."""
         if self.current_speed <= 0:
             return None
         return rda.Current(self.current_speed, math.radians(self.current_direction))
+
+
+def path_controller(cls, vehicle):
+    """``cls.default_for(vehicle)``, for path following: ``horizontal="surge"`` where the class takes it
+    (SlidingMode: its NED x and y channels get the surge speed limit, the bow being turned along the motion)."""
+    if "horizontal" in inspect.signature(cls.default_for).parameters:
+        return cls.default_for(vehicle, horizontal="surge")
+    return cls.default_for(vehicle)
 
 
 def simulate(spec, progress=None, cancel=None):
@@ -212,7 +224,7 @@ def simulate(spec, progress=None, cancel=None):
         raise InputError(f"Controller: {reason}")
     pipe = build_pipe(spec.pipe)
     los = spec.guidance(pipe)
-    res = rda.simulate(vehicle, spec.t_final, controller=cls.default_for(vehicle), guidance=los,
+    res = rda.simulate(vehicle, spec.t_final, controller=path_controller(cls, vehicle), guidance=los,
                        current=spec.current(), progress=progress, cancel=cancel)
     return pipe, los, res
 

@@ -14,6 +14,7 @@ every field is checked against the page's limits and a bad one is marked and
 named, and nothing is run until it is fixed.  Manual piloting is not offered.
 """
 
+import inspect
 import io
 from functools import partial
 
@@ -185,8 +186,10 @@ class PipelinePage(pn.viewable.Viewer):
         if self._why_not():
             extra = "<br>Not offered for this vehicle: " + "; ".join(
                 f"{esc(n)} ({esc(r)})" for n, r in self._why_not().items())
+        call = "default_for(vehicle, horizontal=\"surge\")" if cls is not None and "horizontal" in \
+            inspect.signature(cls.default_for).parameters else "default_for(vehicle)"
         self.controller_note.object = (f'<p class="rda-pipeline-note"><b>{esc(name)}</b>: {esc(doc)} Gains: '
-                                       f'<code>{esc(name)}.default_for(vehicle)</code>.{extra}</p>')
+                                       f'<code>{esc(name)}.{esc(call)}</code>.{extra}</p>')
 
     def _why_not(self):
         return getattr(self, "_why", {})
@@ -265,8 +268,8 @@ class PipelinePage(pn.viewable.Viewer):
             try:
                 spec = pm.TrackingSpec(self.vehicle.value, self.controller.value, pipe_spec, values["lookahead"],
                                        values["speed"], values["integral"], values["current_speed"],
-                                       values["current_direction"], values["duration"]) if len(values) == len(
-                    pm.TRACKING_FIELDS) else None
+                                       values["current_direction"], values["duration"],
+                                       values["shift"]) if len(values) == len(pm.TRACKING_FIELDS) else None
                 if spec is not None:
                     spec.guidance(pipe)      # the core's own checks of the guidance
             except rda.RDAError as exc:
@@ -381,9 +384,11 @@ class PipelinePage(pn.viewable.Viewer):
             title('<h3 class="rda-section-title">Vehicle and controller</h3>'), self.vehicle, self.vehicle_note,
             self.controller, self.controller_note,
             title('<h3 class="rda-section-title">Guidance (LOS / ILOS) and current</h3>'),
-            pn.FlexBox(f["lookahead"], f["speed"], f["integral"], f["current_speed"], f["current_direction"],
-                       f["duration"], sizing_mode="stretch_width"),
-            _note("ILOS gain 0: plain LOS. Current direction: where the water flows towards, clockwise from "
+            pn.FlexBox(f["lookahead"], f["speed"], f["integral"], f["shift"], f["current_speed"],
+                       f["current_direction"], f["duration"], sizing_mode="stretch_width"),
+            _note("ILOS gain 0: plain LOS. Set-point shift: the ILOS integral also moves the position set point "
+                  "across the pipe, integral action for a controller without it (SlidingMode: 0.5 holds a "
+                  "0.2 m/s cross current). Current direction: where the water flows towards, clockwise from "
                   "north (90 deg: towards the east, a cross current on a pipe along north)."),
             self.check, self.job, self.download, width=440)
         right = pn.Column(self.summary, self.plots.panes[0],

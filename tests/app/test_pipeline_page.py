@@ -211,3 +211,21 @@ def test_view3d_from_any_result():
     assert view.data["pipe"]["north"][-1] == pytest.approx(10.0, abs=1e-12)
     view.show(None)
     assert view.data is None and view.serial == 2
+
+
+def test_sliding_mode_holds_the_cross_current_with_the_set_point_shift(page):
+    """The page's SlidingMode is the path-following one (horizontal="surge"); with the ILOS set-point shift it
+    holds the default 0.2 m/s cross current on the default straight pipe, as the core does."""
+    page.controller.value = "SlidingMode"
+    assert 'horizontal=&quot;surge&quot;' in page.controller_note.object
+    set_fields(page, shift=0.5, duration=460.0)
+    run(page)
+    assert page.job.state == "done", page.job.message.text
+    rov = rda.vehicles.load("rrc_rov2")
+    pipe = G.Pipeline.straight(60.0, depth=5.0)
+    los = G.LineOfSight(pipe, lookahead=3.0, speed=0.2, integral=0.5, offset=0.5)
+    res = rda.simulate(rov, 460.0, controller=rda.control.SlidingMode.default_for(rov, horizontal="surge"),
+                       guidance=los, current=rda.Current(0.2, math.radians(90.0)))
+    np.testing.assert_allclose(page.plots.track.data["east"], res["y"], rtol=1e-9, atol=1e-9)
+    m = page.result["metrics"]
+    assert m["rms_cross"] <= 0.05 and m["time_to_complete"] < 460.0
