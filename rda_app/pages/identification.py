@@ -12,11 +12,12 @@ with its limit, no worker is started).
 The Bode plot's data are one ColumnDataSource named ``rda-ident-bode`` (found
 in the browser by name): ``w`` [rad/s], the measured response ``re_m``/``im_m``
 (``FrequencyAnalysis.response``), its gain ``gm`` [dB] and unwrapped phase
-``pm`` [deg], the 95 % interval of the gain ``glo``/``ghi`` [dB] (repeats > 1,
-else equal to ``gm``), the linear model's ``gl``, ``pl``, the model times the
-describing function of the input distortion ``gp``, ``pp`` (equal to the model
-without distortion) and the fitted transfer function's ``gf``, ``pf`` (NaN
-without a fit).  The correlator traces are ``rda-ident-trace`` (``t``, ``R``, ``I``).
+``pm`` [deg], the 95 % intervals of the gain ``glo``/``ghi`` [dB] and of the
+phase ``plo``/``phi`` [deg] (repeats > 1, else equal to ``gm``, ``pm``), the
+linear model's ``gl``, ``pl``, the model times the describing function of the
+input distortion ``gp``, ``pp`` (equal to the model without distortion) and the
+fitted transfer function's ``gf``, ``pf`` (NaN without a fit).  The correlator
+traces are ``rda-ident-trace`` (``t``, ``R``, ``I``).
 """
 
 import io
@@ -134,7 +135,7 @@ def _distortion_text(spec):
 
 BODE = "rda-ident-bode"
 TRACE = "rda-ident-trace"
-BODE_COLUMNS = ("w", "re_m", "im_m", "gm", "glo", "ghi", "gl", "pm", "pl", "gp", "pp", "gf", "pf")
+BODE_COLUMNS = ("w", "re_m", "im_m", "gm", "glo", "ghi", "gl", "pm", "plo", "phi", "pl", "gp", "pp", "gf", "pf")
 
 
 def _db(g):
@@ -148,12 +149,15 @@ def bode_data(part):
     predicted = np.asarray(part.get("predicted", model))
     ci = np.asarray(part.get("gain_ci95", np.full(w.size, np.nan)), dtype=float)
     ci = np.where(np.isfinite(ci), ci, 0.0)
+    pci = np.asarray(part.get("phase_ci95", np.full(w.size, np.nan)), dtype=float)
+    pci = np.where(np.isfinite(pci), pci, 0.0)
+    phase = np.degrees(np.unwrap(np.angle(meas)))
     gain = np.abs(meas)
     fit = part.get("fit")
     fitted = np.asarray(fit["fitted"]) if fit else np.full(w.size, np.nan + 0j)
     return {"w": w, "re_m": meas.real.astype(float), "im_m": meas.imag.astype(float),
             "gm": _db(meas), "glo": 20 * np.log10(np.maximum(gain - ci, 1e-300)), "ghi": 20 * np.log10(gain + ci),
-            "gl": _db(model), "pm": np.degrees(np.unwrap(np.angle(meas))),
+            "gl": _db(model), "pm": phase, "plo": phase - pci, "phi": phase + pci,
             "pl": np.degrees(np.unwrap(np.angle(model))), "gp": _db(predicted),
             "pp": np.degrees(np.unwrap(np.angle(predicted))),
             "gf": _db(fitted) if fit else fitted.real, "pf": np.degrees(np.unwrap(np.angle(fitted))) if fit
@@ -175,6 +179,7 @@ def bode_figures(src):
                                     line_width=2, line_dash="dotted", color="#2ca02c", visible=False)
         f.scatter("w", f"{g}m", source=src, legend_label="measured", size=7, color="#d62728")
     gain.add_layout(Whisker(source=src, base="w", lower="glo", upper="ghi", line_color="#d62728"))
+    phase.add_layout(Whisker(source=src, base="w", lower="plo", upper="phi", line_color="#d62728"))
     for f in (gain, phase):
         f.add_tools(HoverTool(tooltips=[("omega", "@w{0.000} rad/s"), ("measured", "@gm{0.00} dB, @pm{0.0} deg"),
                                         ("model", "@gl{0.00} dB, @pl{0.0} deg")]))
@@ -376,7 +381,8 @@ class IdentificationPage(pn.viewable.Viewer):
                              f"({20 * np.log10(max(abs(N), 1e-300)):.2f} dB); the dashed line is N(A) times the "
                              "linear model, which the points follow.")
         if part.get("repeats", 1) > 1:
-            lines.append(f"Bars: 95 % intervals of the gain over {int(part['repeats'])} noise seeds.")
+            lines.append(f"Bars: 95 % intervals of the gain and the phase over {int(part['repeats'])} noise "
+                         "seeds (the table gives them too).")
         fit = part.get("fit")
         if fit:
             poles = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" if abs(p.imag) > 0 else f"{p.real:.4g}"
@@ -410,6 +416,9 @@ class IdentificationPage(pn.viewable.Viewer):
             self._renderers[key].visible = visible
         gain, phase, traces = self._figures
         table = pd.DataFrame(part["rows"])
+        if part.get("repeats", 1) > 1:
+            table.insert(2, "gain ci95 (abs)", np.asarray(part["gain_ci95"], dtype=float))
+            table.insert(len(table.columns) - 2, "phase ci95 [deg]", np.asarray(part["phase_ci95"], dtype=float))
         plant = {v: k for k, v in PLANTS.items()}.get(part.get("plant"), "")
         self.status.object = (f'<span class="rda-ident-summary" data-runs="{self.runs}">Sweep {self.runs}: '
                               f'{esc(plant)}, {esc(part["input"])} &rarr; {esc(part["output"])}, {len(part["omega"])} '

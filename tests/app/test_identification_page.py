@@ -71,6 +71,9 @@ def test_saturation_shows_its_describing_function_and_the_fit():
     np.testing.assert_allclose(data["gp"], data["gl"] + 20 * np.log10(N), atol=1e-9)
     assert page._renderers["gp"].visible and page._renderers["gf"].visible
     assert np.all(np.asarray(data["ghi"]) > np.asarray(data["gm"]))         # 95 % bars from the 3 seeds
+    phase_ci = np.asarray(page.part["phase_ci95"])
+    np.testing.assert_allclose(np.asarray(data["phi"]) - data["pm"], phase_ci, rtol=1e-9)
+    assert np.all(phase_ci > 0)
     assert np.all(np.isfinite(data["gf"])) and "Fitted transfer function" in page.notes.object
     # the points and the traces (point 2's, the first seed's) are the core's
     fra = rda.identification.frequency_response(
