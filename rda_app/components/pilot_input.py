@@ -5,8 +5,9 @@ from the repository and sent with the page; nothing is loaded from the
 internet).  Keys (W/S surge, A/D sway, R/F or PageUp/PageDown heave, Q/E yaw)
 give full demands while held; the first gamepad's sticks (standard mapping:
 left stick surge and sway, right stick yaw and heave) give proportional ones,
-with a dead zone of 0.1.  Every change sets :attr:`PilotInput.demand` and
-increments :attr:`PilotInput.seq`; the browser keeps the time each ``seq``
+with a dead zone of 0.1.  Every change is sent as one :attr:`PilotInput.command`
+``[seq, surge, sway, heave, yaw]``, which sets :attr:`PilotInput.demand` and
+:attr:`PilotInput.seq` together; the browser keeps the time each ``seq``
 was sent (``window.__rdaPilotSent``), for the latency benchmark.  Flow
 control: at each animation frame in which the plan view's vehicle source
 (``rda-pilot-vehicle``) holds a new ``frame`` number, the browser sets
@@ -36,8 +37,16 @@ class PilotInput(pn.custom.JSComponent):
     readout = param.Dict(default={}, doc="Readouts: ``rows`` [(label, text)] and t, ticks, rt, held, running "
                                          "(written as text, and as data-* attributes of the table for tests).")
 
+    command = param.List(default=[0, 0.0, 0.0, 0.0, 0.0],
+                         doc="What the browser sends: [seq, surge, sway, heave, yaw], one change (atomic).")
+
     #: processed at once, not after Panel's 50 ms debounce of browser-side changes (a pilot's key is urgent)
-    _priority_changes = ["demand", "seq", "acked"]
+    _priority_changes = ["command", "acked"]
+
+    @param.depends("command", watch=True)
+    def _on_command(self):
+        seq, *demand = self.command
+        self.param.update(demand=[float(d) for d in demand], seq=int(seq))
 
     _esm = SCRIPT
 

@@ -23,6 +23,8 @@ TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 #: samples kept on the plan view and the scope (at 20 ticks per second: 100 s)
 ROLLOVER = 2000
 TRACK_COLUMNS = ("t", "north", "east", "depth", "seq")
+#: smallest span of the plan view's axes [m]
+PLAN_SPAN = 20.0
 
 
 def display_unit(unit):
@@ -56,12 +58,16 @@ class PilotPlots:
                            x_axis_label="east, y [m]", y_axis_label="north, x [m]", tools=TOOLS)
         self.plan.line("east", "north", source=self.pipe, color="#8c564b", line_width=4, alpha=0.6,
                        legend_label="pipe")
-        self.plan.line("east", "north", source=self.track, color="#1f77b4", line_width=2, legend_label="track")
-        self.plan.scatter("east", "north", source=self.vehicle, marker="triangle", size=18, angle="angle",
-                          color="#d62728", legend_label="vehicle")
+        track = self.plan.line("east", "north", source=self.track, color="#1f77b4", line_width=2,
+                               legend_label="track")
+        boat = self.plan.scatter("east", "north", source=self.vehicle, marker="triangle", size=18, angle="angle",
+                                 color="#d62728", legend_label="vehicle")
+        # the view follows the vehicle and its track (the pipe may reach beyond it), at least 20 m across
+        for axis in (self.plan.x_range, self.plan.y_range):
+            axis.renderers = [track, boat]
+            axis.min_interval = PLAN_SPAN
         self.plan.legend[0].location = "top_left"
         self.plan.legend[0].background_fill_alpha = 0.6
-        anchor_ranges(self.plan)
         self.scope_fig = figure(title="Output scope", height=300, sizing_mode="stretch_width",
                                 x_axis_label="t [s]", tools=TOOLS)
         anchor_ranges(self.scope_fig)

@@ -97,8 +97,7 @@ class PilotPage(pn.viewable.Viewer):
                                            css_classes=["rda-pilot-station"])
         self.real_time = pn.widgets.Select(label="Real-time factor", options=REAL_TIME, value=1.0,
                                            sizing_mode="stretch_width", css_classes=["rda-pilot-real-time"])
-        self.current_speed = pn.widgets.FloatInput(label="Current [m/s]", value=0.0, start=0.0, end=CURRENT_LIMIT,
-                                                   step=0.05, width=140)
+        self.current_speed = pn.widgets.FloatInput(label="Current [m/s]", value=0.0, step=0.05, width=140)
         self.current_dir = pn.widgets.FloatInput(label="towards [deg from north]", value=90.0, step=15.0,
                                                  width=160)
         self.pipe = pn.widgets.Select(label="Pipe (shown, cross-track)", options=list(PIPES),
@@ -278,7 +277,7 @@ class PilotPage(pn.viewable.Viewer):
             return 0
         self.ticks += n
         self.clock.record(now, self.sim.t)
-        # the browser sends a change's demand, then its seq: a seq seen here has its demand applied
+        # the demand and its seq arrive together (PilotInput.command): this sample was stepped with demand seq
         self._pending.append((self.sim.t, self.sim.signals(pipe_errors=False), self.input.seq))
         del self._pending[:-ROLLOVER]
         if not self._flow_control or self._frame - self.input.acked < MAX_IN_FLIGHT:

@@ -67,11 +67,10 @@ export function render({ model, el, view }) {
     const demand = keys.map((k, i) => (k !== 0 ? k : pad[i]));
     if (demand.every((v, i) => v === last[i])) return;
     last = demand;
-    const seq = model.seq + 1;
+    const seq = model.command[0] + 1;
     const sent = window.__rdaPilotSent || (window.__rdaPilotSent = {});
     sent[seq] = performance.now();
-    model.demand = demand;
-    model.seq = seq;
+    model.command = [seq, ...demand];      // one property: the demand and its number arrive together
   }
 
   function onDown(event) {

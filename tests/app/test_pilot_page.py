@@ -31,8 +31,8 @@ def test_offers_thruster_vehicles_and_starts_paused(page):
 
 def test_keys_move_the_vehicle_and_the_sources_follow(page):
     page.set_running(True)
-    page.input.param.update(demand=[1.0, 0.0, 0.0, 0.0], seq=1)
-    assert page.sim.demand.tolist() == [1.0, 0.0, 0.0, 0.0]
+    page.input.command = [1, 1.0, 0.0, 0.0, 0.0]              # what the browser sends: [seq, demands]
+    assert page.sim.demand.tolist() == [1.0, 0.0, 0.0, 0.0] and page.input.seq == 1
     ticks(page, 40)
     assert page.sim.t == pytest.approx(2.0)
     track = page.plots.track.data

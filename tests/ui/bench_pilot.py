@@ -9,8 +9,8 @@ Chromium (Playwright), presses Start at 1 x real time and then, ``presses`` time
 releases it.  For each press and each release it measures, on the browser's own clock
 (performance.now()), the time from the key event to the first animation frame in which the plan
 view's data holds a sample computed with the new demand (the track source's ``seq`` column: the
-demand the server stepped with); that sample's surge speed shows the vehicle answering (it is
-checked to have changed the right way).  ``sessions - 1`` further pilot tabs run at the same time
+demand the server stepped with); in that sample the surge force X of the thrusters answers (it is
+checked to have moved the key's way on a press, and to have fallen on a release).  ``sessions - 1`` further pilot tabs run at the same time
 (load).  Then it lets the simulation run for ``seconds`` and reports the real-time factor each
 session measured (simulated seconds per wall-clock second over the last 2 s,
 :class:`rda_core.piloting.RealTimeClock`), with the machine's load average (as ``uptime``).
@@ -36,7 +36,7 @@ ARM_JS = """() => { const sent = window.__rdaPilotSent || {};
   const sc = Bokeh.documents[0].get_model_by_name("rda-pilot-scope");
   const frame = () => { const q = s.data.seq;
     if (q.length && q[q.length - 1] >= window.__target) { window.__shown = performance.now();
-      window.__u = [sc.data.u[sc.data.u.length - 2], sc.data.u[sc.data.u.length - 1]]; return }
+      const X = sc.data.X; window.__u = [X[X.length - 2], X[X.length - 1]]; return }
     requestAnimationFrame(frame) };
   requestAnimationFrame(frame) }"""
 RESULT_JS = "() => [window.__shown - window.__rdaPilotSent[window.__target], window.__u]"
@@ -85,10 +85,10 @@ def main():
             for k in range(args.presses):
                 key, sign = ("KeyW", 1) if k % 2 == 0 else ("KeyS", -1)
                 for down in (True, False):
-                    ms, (u0, u1) = press(page, key, down)
+                    ms, (x0, x1) = press(page, key, down)
                     latencies.append(ms)
-                    answered = (u1 - u0) * sign * (1 if down else -1)
-                    wrong += answered <= 0      # pressed: speeds up that way; released: slows down
+                    # the thrusters answer: pressed, the surge force X moves that way; released, it falls
+                    wrong += not ((x1 - x0) * sign > 0 if down else abs(x1) < abs(x0))
                     page.wait_for_timeout(150)
             load_before = os.getloadavg()
             page.wait_for_timeout(args.seconds * 1000)
