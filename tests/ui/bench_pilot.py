@@ -10,9 +10,9 @@ releases it.  For each press and each release it measures, on the browser's own 
 (performance.now()), the time from the key event to the first animation frame in which the plan
 view's data holds a sample computed with the new demand (the track source's ``seq`` column: the
 demand the server stepped with); in that sample the surge force X of the thrusters answers (it is
-checked to have moved the key's way on a press, and to have fallen on a release).  ``sessions - 1`` further pilot tabs run at the same time
-(load).  Then it lets the simulation run for ``seconds`` and reports the real-time factor each
-session measured (simulated seconds per wall-clock second over the last 2 s,
+checked to have moved the key's way on a press, and to have fallen on a release).  ``sessions - 1``
+further pilot tabs run at the same time (load).  Then it lets the simulation run for ``seconds``
+and reports the real-time factor each session measured (simulated seconds per wall-clock second over the last 2 s,
 :class:`rda_core.piloting.RealTimeClock`), with the machine's load average (as ``uptime``).
 """
 
