@@ -5,11 +5,14 @@ fails its test on a JavaScript console error or warning, an uncaught
 exception, and any request that leaves localhost (the app must work offline).
 """
 
+import os
 import pathlib
 import shutil
 
 import pytest
+from playwright.sync_api import expect
 from serving import ARTIFACTS, Server, free_port, quick_start_argv, server_tracebacks
+from waiting import EVENT_TIMEOUT_MS
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -18,6 +21,10 @@ WS_OPEN = "Websocket connection 0 is now open"
 #: console message types that fail a test
 CONSOLE_PROBLEMS = ("error", "warning", "assert")
 PERF = {}
+
+# Playwright waits for events (an element, a text, a console message); its own bounds (5 s for expect,
+# 30 s for actions) are wall-clock guesses a loaded machine misses.  A wait that passes is not longer for this.
+expect.set_options(timeout=EVENT_TIMEOUT_MS)
 
 
 def pytest_collection_modifyitems(items):
@@ -54,17 +61,20 @@ def app_server(browser, perf):
     """The app served with the README's command on a free port; stopped with its group.
 
     Also measures server start -> first page rendered (websocket open and the
-    Simulate page's controls shown).
+    Simulate page's controls shown).  When it stops, any server-side traceback in its log
+    fails the run; a clean log is deleted.
     """
     port = free_port()
-    server = Server(quick_start_argv() + ["--port", str(port)], port)
+    # a log of its own: other test runs on the machine (other developers) serve the app at the same time
+    server = Server(quick_start_argv() + ["--port", str(port)], port, log_name=f"panel-serve-{os.getpid()}.log")
     try:
         context = browser.new_context()
+        context.set_default_timeout(EVENT_TIMEOUT_MS)
         page = context.new_page()
         first = Checked(page)
-        server.wait_http("rda-static/css/rda.css", timeout=60)
+        server.wait_http("rda-static/css/rda.css", timeout=EVENT_TIMEOUT_MS / 1000)
         perf["  server start -> server answering HTTP"] = _elapsed(server.started)
-        with page.expect_console_message(lambda m: WS_OPEN in m.text, timeout=60_000):
+        with page.expect_console_message(lambda m: WS_OPEN in m.text, timeout=EVENT_TIMEOUT_MS):
             page.goto(server.url + "app")
         perf["  server start -> page loaded, websocket open"] = _elapsed(server.started)
         page.get_by_role("button", name="Run", exact=True).wait_for()
@@ -74,6 +84,20 @@ def app_server(browser, perf):
         yield server
     finally:
         server.stop()
+    _fail_on_server_tracebacks(server.log_path)
+
+
+def _fail_on_server_tracebacks(log):
+    """No server-side traceback may hide behind a passing browser test.
+
+    Checked when the session's server stops (an error of the last test using it), so it is
+    reported by the worker that ran the browser tests also in a parallel run (``-n``).
+    """
+    problems = server_tracebacks(log.read_text(encoding="utf-8", errors="replace"))
+    if problems:
+        pytest.fail(f"server-side traceback in {log.relative_to(ARTIFACTS.parent)} (kept):\n" + problems[0][:3000],
+                    pytrace=False)
+    log.unlink()
 
 
 def _elapsed(t0):
@@ -97,7 +121,7 @@ class Checked:
                                        "ws://127.0.0.1", "data:", "blob:")):
             self.errors.append(f"external request: {request.url}")
 
-    def open(self, url, timeout=60_000):
+    def open(self, url, timeout=EVENT_TIMEOUT_MS):
         with self.page.expect_console_message(lambda m: WS_OPEN in m.text, timeout=timeout):
             self.page.goto(url)
         return self.page
@@ -110,6 +134,7 @@ def open_app(browser, app_server):
 
     def _open(query=""):
         context = browser.new_context(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
+        context.set_default_timeout(EVENT_TIMEOUT_MS)
         checked = Checked(context.new_page())
         opened.append((context, checked))
         checked.open(app_server.url + "app" + query)
@@ -120,19 +145,3 @@ def open_app(browser, app_server):
     for context, _ in opened:
         context.close()
     assert not problems, "\n".join(problems)
-
-
-def pytest_sessionstart(session):
-    import time
-    session.rda_started = time.time()
-
-
-def pytest_sessionfinish(session, exitstatus):
-    """No server-side traceback may hide behind a passing browser test (this run's log only)."""
-    log = ARTIFACTS / "panel-serve.log"
-    if not log.exists() or log.stat().st_mtime < getattr(session, "rda_started", 0):
-        return
-    problems = server_tracebacks(log.read_text(encoding="utf-8", errors="replace"))
-    if problems and exitstatus == 0:
-        print("\nServer-side traceback in test-artifacts/panel-serve.log:\n" + problems[0][:3000])
-        session.exitstatus = 1

@@ -5,7 +5,14 @@ indicator, ``pn.state.busy``, stops spinning), BokehJS reports its document
 idle and the boxes of the page's widgets, tables and plots have not moved for
 a number of consecutive animation frames (the layout is done); :func:`wait_source_rows`
 waits for a ColumnDataSource to hold a given number of rows.
+
+Every wait here is for an event; its timeout (:data:`EVENT_TIMEOUT_MS`) only
+turns a hang into a failure, so it is generous: the machine running the tests
+may be shared and slow, and a passing wait never lasts longer for it.
 """
+
+#: the bound of every wait for an event [ms] (also Playwright's default for the browser tests, tests/ui/conftest.py)
+EVENT_TIMEOUT_MS = 120_000
 
 SETTLE_JS = """
 ([frames]) => {
@@ -32,13 +39,13 @@ SETTLE_JS = """
 """
 
 
-def settle(page, frames=10, timeout=30_000):
+def settle(page, frames=10, timeout=EVENT_TIMEOUT_MS):
     """Wait until the document is idle and the layout has not changed for ``frames`` frames."""
     page.evaluate("() => { window.__rdaSettle = null; }")
     page.wait_for_function(SETTLE_JS, arg=[frames], polling="raf", timeout=timeout)
 
 
-def wait_source_rows(page, name, n=None, timeout=30_000):
+def wait_source_rows(page, name, n=None, timeout=EVENT_TIMEOUT_MS):
     """Wait for the ColumnDataSource ``name`` to exist (and to hold ``n`` rows, when given)."""
     page.wait_for_function(
         "([name, n]) => { const d = window.Bokeh && Bokeh.documents[0]; const s = d && d.get_model_by_name(name);"
@@ -70,7 +77,7 @@ def shown_items(page):
     return page.evaluate(SHOWN_JS)
 
 
-def open_tab(page, title, timeout=30_000):
+def open_tab(page, title, timeout=EVENT_TIMEOUT_MS):
     """Click the tab ``title``, wait until the plots and tables shown have changed, then :func:`settle`."""
     before = shown_items(page)
     page.locator(".bk-tab", has_text=title).first.click()
