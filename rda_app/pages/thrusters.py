@@ -131,7 +131,7 @@ class ThrustersPage(pn.viewable.Viewer):
                                                css_classes=["rda-thr-toml"])
         self.vehicle = pn.widgets.Select(label="Vehicle", options=tm.vehicle_options(), value="rrc_rov2", width=200,
                                          css_classes=["rda-thr-vehicle"])
-        self.use_button = pn.widgets.Button(label="Use on vehicle in Simulate", color="primary",
+        self.use_button = pn.widgets.Button(label="Use on vehicle in Simulate", color="primary", align="end",
                                             css_classes=["rda-thr-use"])
         self.use_note = Message(kind="info", css_classes=["rda-thr-use-note"])
         self.use_button.on_click(lambda _: self.use_on_vehicle())

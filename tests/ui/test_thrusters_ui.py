@@ -143,7 +143,10 @@ def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
     page.locator(".rda-thr-edit-model select").select_option(label="Ambient flow (Fossen-Blanke)")
     page.locator(".rda-thr-drive select").select_option(label="Combined torque/power control")
     wait_runs(page, n + 1)
-    page.get_by_role("button", name="Use on vehicle in Simulate", exact=True).click()
+    button = page.get_by_role("button", name="Use on vehicle in Simulate", exact=True)
+    button.scroll_into_view_if_needed()
+    page.screenshot(path=str(shot.__globals__["ARTIFACTS"] / "thrusters-use-on-vehicle.png"))
+    button.click()
     page.wait_for_url("**/app?page=simulate", timeout=30_000)
     title = "RRC ROV II (Ambient flow (Fossen-Blanke))"
     page.locator(".rda-vehicle-info").get_by_text(title, exact=False).wait_for(timeout=30_000)
