@@ -34,9 +34,11 @@ ARM_JS = """() => { const sent = window.__rdaPilotSent || {};
   window.__shown = null; window.__u = null;
   const s = Bokeh.documents[0].get_model_by_name("rda-pilot-track");
   const sc = Bokeh.documents[0].get_model_by_name("rda-pilot-scope");
-  const frame = () => { const q = s.data.seq;
-    if (q.length && q[q.length - 1] >= window.__target) { window.__shown = performance.now();
-      const X = sc.data.X; window.__u = [X[X.length - 2], X[X.length - 1]]; return }
+  const frame = () => { const q = s.data.seq, t = s.data.t, ts = sc.data.t;
+    // the plan view and the scope (two updates of one server tick) both hold a sample of the new demand
+    const k = q.findIndex((v) => v >= window.__target);
+    const j = k >= 0 ? ts.indexOf(t[k]) : -1;
+    if (j > 0) { window.__shown = performance.now(); window.__u = [sc.data.X[j - 1], sc.data.X[j]]; return }
     requestAnimationFrame(frame) };
   requestAnimationFrame(frame) }"""
 RESULT_JS = "() => [window.__shown - window.__rdaPilotSent[window.__target], window.__u]"
