@@ -61,14 +61,23 @@ class AppShell(pn.viewable.Viewer):
         return self.content
 
 
+def requested_page():
+    """The slug of the ``page`` query parameter of this session's URL ("" when none or no server)."""
+    values = pn.state.session_args.get("page") or [b""]
+    value = values[0]
+    return value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)
+
+
 def build_app():
     """Build the whole app for one browser session.
+
+    Only the page the address asks for is built (``?page=tuner`` never builds Simulate).
 
     Returns
     -------
     panel.template.BaseTemplate
     """
-    shell = AppShell()
+    shell = AppShell(page=find(requested_page()).slug)
     if pn.state.location is not None:
         pn.state.location.sync(shell, {"page": "page"})
     footer = pn.pane.HTML(

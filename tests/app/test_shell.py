@@ -88,3 +88,17 @@ def test_app_has_no_numerics():
         assert not any(m.startswith("rda_core.") for m in mods), f"{path}: use the public rda_core API"
         if "numpy" in mods:
             assert path.name == "results.py", path
+
+
+def test_only_the_requested_page_is_built(monkeypatch):
+    """``?page=about`` builds that page alone (building Simulate first would cost its plots and scenario)."""
+    from rda_app import shell as shell_module
+    built = []
+    create = pages.PageSpec.create
+    monkeypatch.setattr(pages.PageSpec, "create", lambda spec: built.append(spec.slug) or create(spec))
+    monkeypatch.setattr(shell_module, "requested_page", lambda: "about")
+    build_app()
+    assert built == ["about"]
+    monkeypatch.setattr(shell_module, "requested_page", lambda: "no-such-page")
+    build_app()
+    assert built == ["about", "simulate"]
