@@ -114,14 +114,17 @@ def _run(rov, kwargs):
     return lambda: rda.simulate(rov, t_final, **kw)
 
 
-@pytest.mark.parametrize("name, kwargs", SIM_OK, ids=[f"{n}={list(k.values())[-1]!r}"[:40] for n, k in SIM_OK])
+def _sim_id(case):
+    """A test id that is the same in every process (a function's repr holds its address; pytest-xdist
+    needs every worker to collect the same ids)."""
+    name, kwargs = case.values if hasattr(case, "values") else case
+    value = list(kwargs.values())[-1]
+    return f"{name}={getattr(value, '__name__', None) if callable(value) else value!r}"[:40]
+
+
+@pytest.mark.parametrize("name, kwargs", SIM_OK, ids=[_sim_id(c) for c in SIM_OK])
 def test_simulate_refuses_bad_arguments_by_name(rov, name, kwargs):
     _assert_named_error(_run(rov, kwargs), name)
-
-
-def _sim_id(case):
-    name, kwargs = case.values if hasattr(case, "values") else case
-    return f"{name}={list(kwargs.values())[-1]!r}"[:40]
 
 
 @pytest.mark.parametrize("name, kwargs", SIM_MORE, ids=[_sim_id(c) for c in SIM_MORE])
