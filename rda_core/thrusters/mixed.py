@@ -157,6 +157,16 @@ class MixedThrusters:
         return {name: np.hstack([r.get(name, nan) for r in rows]) for name in names}
 
 
+    def signals_of(self, result):
+        """:meth:`signals` of a :class:`~rda_core.simulation.SimulationResult` whose plant has these thrusters."""
+        plant = result.plant
+        if plant.actuators is not self:
+            raise ConfigurationError("this result's plant has other thrusters")
+        out = plant.outputs(result.t, result.x, result.inputs)
+        U = out["drive"] if plant.drive is not None else out["commands"]
+        return self.signals(result.t, result.x[:, plant.slices[1]], U, result.x[:, plant.slices[0]])
+
+
 class MixedDrive:
     """Thruster controllers side by side, one per part of a :class:`MixedThrusters`.
 

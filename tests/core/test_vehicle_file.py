@@ -234,12 +234,11 @@ def test_file_thruster_models_round_trip_and_override_one_thruster(rov_data, tmp
     assert drive.parts[1].r == 2.0 and drive.parts[1].friction is False
     res = rda.simulate(again, 3.0, controller=rda.control.PID.paper(), setpoint=[0.5, 0, 1, 0, 0, 0], n_points=31)
     assert len(set(res.plant.state_names)) == len(res.plant.state_names)
-    # thruster 3 alone equals the shaft model built by hand and run on the same vehicle motion
-    part = acts.parts[2]
-    sl = acts.state_slices()[2]
-    sig = part.signals(res.t, res.x[:, 12:][:, sl], res.plant.outputs(res.t, res.x, res.inputs)["drive"][:, 2:3],
-                       res.x[:, :12])
-    assert np.all(np.isfinite(sig["T"]))
+    # per-thruster signals: each part's own law on its states; the thrust is the vehicle's input
+    sig = res.plant.actuators.signals_of(res)
+    np.testing.assert_allclose(sig["T"], res.plant.outputs(res.t, res.x, res.inputs)["inputs"], rtol=1e-12,
+                               atol=1e-12)
+    assert np.all(np.isfinite(sig["n"])) and np.abs(sig["n"]).max() > 1.0
 
 
 def test_with_model_writes_a_file_that_loads(rov):
