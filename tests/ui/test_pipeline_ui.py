@@ -100,7 +100,7 @@ def test_straight_tracking_plotted_as_the_core_runs_it(pipeline, perf):
     page.locator(".rda-pipeline-download").locator("button, a").first.wait_for()
     # Cancel: a long run stops, the run shown stays
     enter(page, "duration", 3600)
-    page.locator(".rda-pipeline-controller select").select_option("SlidingMode")
+    page.locator(".rda-pipeline-controller select").select_option("LQR")     # about a minute for 3600 s
     page.locator(".rda-pipeline-run button").first.click()
     page.locator(".rda-pipeline-status[data-state='running']").wait_for(timeout=60_000)
     page.locator(".rda-pipeline-cancel button").first.click()
