@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from conftest import Checked
 from serving import ARTIFACTS
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 
@@ -57,6 +58,7 @@ def guarded(browser, app_server):
 
     def _open(query=""):
         context = browser.new_context(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
+        context.set_default_timeout(EVENT_TIMEOUT_MS)
         context.add_init_script("window.__pwned = 0;")
         checked = Checked(context.new_page())
         dialogs = []
@@ -175,6 +177,35 @@ def test_script_in_vehicle_files_on_other_pages(guarded, slug, error_css):
     hover_figures(page)
     assert_no_script(page, dialogs)
 
+
+
+def test_analysis_report_of_a_hostile_file_runs_no_script(guarded, tmp_path):
+    """The Analysis page and its downloaded HTML report, for a file with script in every string
+    field: the dashboard, the report opened in the browser and every report figure's tooltips
+    show the names as text (no dialog, the sentinel untouched)."""
+    page, dialogs = guarded("?page=analysis")
+    page.locator("input[type=file]").wait_for()
+    upload(page, "evil.toml", evil_toml())
+    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=30_000)
+    click(page, "Analyse")
+    summary = page.locator(".rda-analysis-summary[data-runs='1']")
+    summary.wait_for(timeout=90_000)
+    assert "c_}<img/src=x/onerror=alert(2)>{" in summary.inner_text()
+    hover_figures(page)
+    assert_no_script(page, dialogs)
+    with page.expect_download(timeout=90_000) as info:
+        page.get_by_role("button", name="Download HTML report").click()
+    path = tmp_path / "report.html"
+    info.value.save_as(path)
+    report = page.context.new_page()   # the context's init script sets the sentinel here too
+    report_dialogs = []
+    report.on("dialog", lambda d: (report_dialogs.append(d.message), d.dismiss()))
+    report.goto(path.as_uri())
+    report.get_by_text("RDA analysis: " + PAYLOAD, exact=False).wait_for(timeout=60_000)
+    report.get_by_text("c_}<img/src=x/onerror=alert(2)>{", exact=False).first.wait_for()
+    hover_figures(report)
+    assert_no_script(report, report_dialogs)
+    assert_no_script(page, dialogs)
 
 def expected_default_run(name):
     """What the Simulate page computes for a library vehicle's default scenario (open loop)."""
