@@ -4,9 +4,9 @@ Everything numeric comes from ``rda_core`` through
 :mod:`rda_app.components.tuner_model`: ``rda.simulate`` and
 ``rda.control.metrics.response_metrics`` for the live response (about 25 ms
 for the paper's 100 s scenario, as a "response" job; a newer slider position
-supersedes a running one and its results are dropped), ``rda.tuning.tune``, ``rda.robustness.monte_carlo`` and
-``rda.robustness.worst_case``, all in worker processes (:class:`rda_app.jobs.Job`,
-progress and Cancel).  Outside a server (tests, notebooks) the live response
+supersedes a running one and its results are dropped), ``rda.tuning.tune``,
+``rda.robustness.monte_carlo`` and ``rda.robustness.worst_case``, all in worker
+processes (:class:`rda_app.jobs.Job`, progress and Cancel).  Outside a server (tests, notebooks) the live response
 is computed at once, in this process.
 """
 

@@ -42,6 +42,9 @@ SETTLE_MS = 180_000
 
 
 def timed(page, source, action):
+    # the figures (and their source) may still be on their way from the server on a loaded machine
+    page.wait_for_function("([name]) => Bokeh.documents[0].get_model_by_name(name) !== null", arg=[source],
+                           timeout=SETTLE_MS)
     page.evaluate(WATCH_JS, [source])
     action()
     page.wait_for_function("() => window.__drawn !== null", timeout=120_000)
@@ -65,6 +68,7 @@ def simulate_runs(page, repeat):
     """Run (paper example) -> plots drawn [s], one per run."""
     settle(page, timeout=SETTLE_MS)
     page.get_by_role("button", name="Paper example", exact=True).click()
+    page.locator(".rda-paper-note").wait_for(timeout=SETTLE_MS)
     settle(page, timeout=SETTLE_MS)
     runs = []
     for k in range(repeat):
