@@ -66,6 +66,7 @@ from rda_core import jit
 from rda_core.control import _base as B
 from rda_core.control.pid import PID
 from rda_core.errors import ConfigurationError, SimulationError
+from rda_core.guidance.path import frame
 from rda_core.names import ETA_NAMES, STATE_NAMES, TAU_NAMES, TAU_UNITS
 from rda_core.simulation import build_plant
 
@@ -78,6 +79,8 @@ DEPTH, HEADING = "z", "psi"
 STATION = ("x", "y", "z", "psi")
 #: the longest RK4 step [s]
 MAX_STEP = 0.01
+#: longest chord of the pipe's trace for the per-tick errors [m]
+TRACE_CHORD = 0.1
 #: wall-clock tick [s] and the real-time multiples' range
 DEFAULT_TICK = 0.05
 REAL_TIME_RANGE = (0.05, 20.0)
@@ -191,6 +194,7 @@ class PilotSimulator:
         self.vehicle = vehicle
         self.plant = build_plant(vehicle, current=current)
         self.pipeline = pipeline
+        self._trace = None
         self._kernel = self.plant.kernel()
         self._n_p = len(self.plant.state_names)
         alloc = B.SaturatingAllocation(vehicle, self.plant.actuators)
@@ -399,17 +403,35 @@ class PilotSimulator:
         return values
 
     def pipe_errors(self, positions):
-        """Cross-track and vertical errors [m] of NED positions (m, 3) [m] from the pipe (rda.guidance).
+        """Cross-track and vertical errors [m] of NED positions (m, 3) [m] from the pipe.
+
+        Measured from the closest point of the pipe drawn as chords of at most
+        :data:`TRACE_CHORD` (``pipeline.sample``), in the path frame of
+        :func:`rda_core.guidance.path.frame`, so the signs are those of
+        :meth:`rda_core.guidance.Pipeline.project` (> 0 right of the pipe, below
+        it) and the values within the chords' sagitta ``c^2 / (8 R)`` of it
+        (0.25 mm on a 5 m radius); a small fraction of the cost of the exact
+        projection, which a tick cannot afford.
 
         Returns
         -------
         cross, vertical : ndarray (m,)
-            > 0 right of the pipe, below it (:class:`rda_core.guidance.path.Projection`).
         """
         if self.pipeline is None:
             raise ConfigurationError("this piloted simulation has no pipeline")
-        pr = self.pipeline.project(np.asarray(positions, dtype=float).reshape(-1, 3))
-        return pr.cross, pr.vertical
+        if self._trace is None:
+            _, pts = self.pipeline.sample(max(2, math.ceil(self.pipeline.length / TRACE_CHORD) + 1))
+            self._trace = pts[:-1], np.diff(pts, axis=0)
+        P0, D = self._trace
+        p = np.asarray(positions, dtype=float).reshape(-1, 3)
+        w = p[:, None, :] - P0[None]
+        u = np.clip(np.einsum("mkj,kj->mk", w, D) / np.einsum("kj,kj->k", D, D), 0.0, 1.0)
+        q = P0[None] + u[..., None] * D[None]
+        k = np.argmin(np.einsum("mkj,mkj->mk", p[:, None, :] - q, p[:, None, :] - q), axis=1)
+        rows = np.arange(len(p))
+        r = p - q[rows, k]
+        _, n_h, n_v = frame(D[k])
+        return np.einsum("mj,mj->m", r, n_h), np.einsum("mj,mj->m", r, n_v)
 
 
 class RealTimeClock:

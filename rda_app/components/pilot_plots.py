@@ -4,13 +4,15 @@ Plan view: as a chart (east, NED y, across; north, NED x, up; metres, equal
 scales) with the pipe, the vehicle's trail (source ``rda-pilot-track``,
 streamed with rollover) and the vehicle (a triangle pointing along the bow,
 source ``rda-pilot-vehicle``).  Output scope: the chosen signals against time
-(source ``rda-pilot-scope``, every signal of the run streamed with rollover; a
-line per chosen signal).  Angles are shown in degrees.  Every change to a
+(source ``rda-pilot-scope``, the chosen signals streamed with rollover; a line
+each; the last samples of every signal are kept on the server, so a new choice
+starts with its history).  Angles are shown in degrees.  Every change to a
 model already on the page goes through :func:`rda_app.document.with_document_lock`
 (the page calls these methods under it).
 """
 
 import math
+from collections import deque
 
 from bokeh.models import ColumnDataSource
 from bokeh.palettes import Category10_10
@@ -74,17 +76,33 @@ class PilotPlots:
         self.set_signals(signals)
 
     def set_signals(self, signals):
-        """New run (another vehicle): the scope's columns, emptied."""
+        """New run (another vehicle): the run's signals ``{name: unit}``, the history emptied."""
         self.units = dict(signals)
-        self.scope = ColumnDataSource({"t": [], **{k: [] for k in self.units}}, name="rda-pilot-scope")
-        self._lines = {}
+        self.history = deque(maxlen=ROLLOVER)      # (t, {name: value}) of the last samples, every signal
+        self.shown = []
+        if getattr(self, "scope", None) is None:
+            self.scope = ColumnDataSource({"t": []}, name="rda-pilot-scope")
+        self.scope.data = {"t": []}
+
+    def _columns(self, samples):
+        return {"t": [t for t, _ in samples],
+                **{k: [display_value(v[k], self.units[k]) for _, v in samples] for k in self.shown}}
 
     def show_signals(self, names):
-        """Draw a line per name in ``names`` (names of the run's signals), in the order given."""
+        """Draw a line per name in ``names`` (names of the run's signals), in the order given.
+
+        The scope's source holds only the signals shown (a stream of every
+        signal at every update would cost the server more than the rest of a
+        tick); a new choice starts from the history of the last samples.
+        """
+        # the old lines go first, then the columns are replaced (one source), then the new lines come:
+        # no line ever looks for a column that is not there
         self.scope_fig.renderers = [r for r in self.scope_fig.renderers if r.name == "rda-range-anchor"]
         for legend in self.scope_fig.legend:
             legend.items = []
-        for i, name in enumerate(names):
+        self.shown = list(names)
+        self.scope.data = self._columns(self.history)
+        for i, name in enumerate(self.shown):
             label = f"{name} [{display_unit(self.units[name])}]"
             self.scope_fig.line("t", name, source=self.scope, color=Category10_10[i % 10], line_width=2,
                                 legend_label=label, name=name)
@@ -102,6 +120,7 @@ class PilotPlots:
 
     def clear(self):
         self.track.data = {k: [] for k in TRACK_COLUMNS}
+        self.history.clear()
         self.scope.data = {k: [] for k in self.scope.data}
 
     def push(self, samples, frame):
@@ -117,8 +136,9 @@ class PilotPlots:
         last = rows[-1]
         # a triangle marker points up (north) at angle 0; Bokeh's angle is anticlockwise, psi clockwise
         self.vehicle.data = {"north": [last["x"]], "east": [last["y"]], "angle": [-last["psi"]], "frame": [frame]}
-        self.scope.stream({"t": t, **{k: [display_value(v[k], u) for v in rows] for k, u in self.units.items()}},
-                          rollover=ROLLOVER)
+        new = [(s[0], s[1]) for s in samples]
+        self.history.extend(new)
+        self.scope.stream(self._columns(new), rollover=ROLLOVER)
 
 
 def heading_deg(psi):

@@ -39,7 +39,9 @@ def test_keys_move_the_vehicle_and_the_sources_follow(page):
     assert len(track["t"]) == 40 and track["seq"][-1] == 1
     assert track["north"][-1] == pytest.approx(page.sim.eta[0]) and track["north"][-1] > 0.3
     scope = page.plots.scope.data
-    assert scope["u"][-1] == pytest.approx(page.sim.nu[0]) and abs(scope["psi"][-1]) < 1e-3   # deg
+    assert list(scope) == ["t", "u", "v", "w"]                 # the signals shown, nothing else sent
+    assert scope["u"][-1] == pytest.approx(page.sim.nu[0]) and len(scope["u"]) == 40
+    assert abs(page.plots.history[-1][1]["psi"]) < 1e-5        # every signal kept on the server
     readout = page.input.readout
     assert readout["ticks"] == 40 and readout["t"] == page.sim.t and readout["running"]
     assert dict(readout["rows"])["depth z"] == f"{page.sim.eta[2]:.2f} m"
@@ -58,6 +60,9 @@ def test_scope_draws_the_chosen_signals_in_display_units(page):
     page.input.param.update(demand=[0.0, 0.0, 0.0, 1.0], seq=1)
     ticks(page, 20)
     assert page.plots.scope.data["psi"][-1] == pytest.approx(np.degrees(page.sim.eta[5]))
+    page.scope_choice.value = ["r"]                             # a new choice starts with its history
+    assert page.plots.scope.data["r"] == pytest.approx([np.degrees(v["r"]) for _, v in page.plots.history])
+    assert len(page.plots.scope.data["r"]) == 20
 
 
 def test_assists_real_time_and_reset(page):
@@ -92,7 +97,7 @@ def test_vehicle_and_pipe_choice_rebuild_the_run(page):
     page.pipe.value = list(PIPES)[2]
     assert len(page.plots.pipe.data["north"]) == 300
     page.vehicle.value = "bluerov2_heavy"
-    assert page.sim.vehicle.name == "BlueROV2 Heavy" and "V_T8" in page.plots.scope.data
+    assert page.sim.vehicle.name == "BlueROV2 Heavy" and "V_T8" in page.plots.units
 
 
 def test_session_end_stops_the_simulation_for_good(page):

@@ -202,3 +202,15 @@ def test_clock_counts_ticks_catches_up_a_little_and_measures_the_factor():
         clock.record(20.0 + 0.1 * k, sim_t)
     assert clock.factor() == pytest.approx(0.5)
     assert AXES == ("surge", "sway", "heave", "yaw")
+
+
+def test_pipe_errors_agree_with_the_exact_projection(rov):
+    pipe = rda.guidance.Pipeline.s_bend(60.0, 10.0, depth=2.0, radius=5.0)
+    sim = sim_for(rov, pipeline=pipe)
+    rng = np.random.default_rng(3)
+    s = rng.uniform(0, pipe.length, 200)
+    pts = pipe.position(s) + rng.normal(0, 1.0, (200, 3))
+    cross, vertical = sim.pipe_errors(pts)
+    exact = pipe.project(pts)
+    assert np.max(np.abs(cross - exact.cross)) < 2e-3 and np.max(np.abs(vertical - exact.vertical)) < 2e-3
+    assert np.any(cross > 0.5) and np.any(cross < -0.5)

@@ -55,6 +55,7 @@ def open_pilot(browser, url):
             time.sleep(0.5)
     page.locator(".rda-pilot-gamepad").wait_for(timeout=120_000)
     page.locator(".rda-pilot-station input").uncheck()       # the bare response: no assist braking it
+    page.locator(".rda-pilot-scope-choice select").select_option(["u", "X"])
     page.locator(".rda-pilot-start button").click()
     page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('rda-pilot-track').data.t.length > 3",
                            timeout=120_000)

@@ -34,6 +34,7 @@ def start(page, real_time=None):
     page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)      # the key listener is installed
     if real_time:
         page.locator(".rda-pilot-real-time select").select_option(label=real_time)
+    page.locator(".rda-pilot-scope-choice select").select_option(["u", "v", "d_surge", "d_sway"])
     page.locator(".rda-pilot-start button").click()
     page.wait_for_function(ROWS_JS, arg=[3], timeout=60_000)
     page.locator(".rda-pilot-readout").click()          # keys go to the page, not to a field
