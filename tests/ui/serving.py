@@ -108,6 +108,18 @@ class Server:
 #: exceptions that only mean "the browser went away while the server wrote to it": a tab closed mid-update.
 #: Tornado logs them as "Task exception was never retrieved"; they are not server bugs.
 CLIENT_GONE = ("tornado.websocket.WebSocketClosedError", "tornado.iostream.StreamClosedError")
+#: Bokeh's own race when a browser closes its websocket before the server finished creating its session:
+#: ``WSHandler.on_close`` reads ``connection.session``, which asserts that the session exists. The exception
+#: is recognised by its last frame, not by its type (our own AssertionErrors still fail the run).
+CLIENT_GONE_EARLY = ('bokeh/server/connection.py", line', "in session", "assert self._session is not None")
+
+
+def _client_gone(block):
+    last = block[-1]
+    if last.startswith(CLIENT_GONE):
+        return True
+    frames = "\n".join(block[-6:])
+    return last.strip() == "AssertionError" and all(marker in frames for marker in CLIENT_GONE_EARLY)
 
 
 def server_tracebacks(text):
@@ -126,7 +138,7 @@ def server_tracebacks(text):
             block.append(line)
         elif block:
             block.append(line)
-            if not line.startswith(CLIENT_GONE):
+            if not _client_gone(block):
                 problems.append("\n".join(block))
             block = []
     return problems
