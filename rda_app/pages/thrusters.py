@@ -157,7 +157,11 @@ class ThrustersPage(pn.viewable.Viewer):
                             ("Thrust tracking", tracking), dynamic=False, sizing_mode="stretch_width")
         self.set_parameter_set("rrc_rov2", run=False)
         self._hold = False
-        self.update()
+        # the figures get their data before the page is shown; the tracking table (8 runs, an HTML table on
+        # a hidden tab) follows in a thread in a server, so opening the page does not wait for it
+        self.update(tracking=not _in_server())
+        if _in_server():
+            pn.state.execute(self._tracking_later)
 
     # ------------------------------------------------------------------ models and parameters
     def base(self, name):
@@ -395,8 +399,8 @@ class ThrustersPage(pn.viewable.Viewer):
         spec = self.spec(thrust_range)
         return spec, ths, drives, problems
 
-    def update(self):
-        """Recompute now (outside a server, or called by the update loop's stages)."""
+    def update(self, tracking=True):
+        """Recompute now (outside a server, or called by the update loop's stages); ``tracking``: the table too."""
         try:
             spec, ths, drives, problems = self._args()
         except Exception as exc:  # noqa: BLE001
@@ -417,7 +421,7 @@ class ThrustersPage(pn.viewable.Viewer):
             self._fail(describe("Steady thrust", exc))
             return
         self._show_steady(steady)
-        job = self._tracking_job()
+        job = self._tracking_job() if tracking else None
         if job is not None:
             key, th, tspec = job
             try:
@@ -479,6 +483,19 @@ class ThrustersPage(pn.viewable.Viewer):
                 with_document_lock(self._show_tracking, key, tspec, rows)
         finally:
             self._loop_running = False
+
+    async def _tracking_later(self):
+        """The tracking table of the opening settings, in a thread (see ``__init__``)."""
+        job = self._tracking_job()
+        if job is None:
+            return
+        key, th, tspec = job
+        try:
+            rows = await asyncio.to_thread(tm.tracking, th, tspec)
+        except Exception as exc:  # noqa: BLE001
+            with_document_lock(self.track_alert.show, describe("Thrust tracking", exc))
+            return
+        with_document_lock(self._show_tracking, key, tspec, rows)
 
     def _fail(self, text):
         self.alert.show(text)
