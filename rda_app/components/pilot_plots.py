@@ -2,8 +2,8 @@
 
 Plan view: as a chart (east, NED y, across; north, NED x, up; metres, equal
 scales) with the pipe, the vehicle's trail (source ``rda-pilot-track``,
-streamed with rollover) and the vehicle (a triangle pointing along the bow,
-source ``rda-pilot-vehicle``).  Output scope: the chosen signals against time
+streamed with rollover) and the vehicle (a dot and a line along its bow,
+(east, north) = (sin psi, cos psi), source ``rda-pilot-vehicle``).  Output scope: the chosen signals against time
 (source ``rda-pilot-scope``, the chosen signals streamed with rollover; a line
 each; the last samples of every signal are kept on the server, so a new choice
 starts with its history).  Angles are shown in degrees.  Every change to a
@@ -25,6 +25,8 @@ TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 #: samples kept on the plan view and the scope (at 20 ticks per second: 100 s)
 ROLLOVER = 2000
 TRACK_COLUMNS = ("t", "north", "east", "depth", "seq")
+#: length of the vehicle's bow line on the plan view [m]
+BOW = 1.5
 #: smallest span of the plan view's axes [m]
 PLAN_SPAN = 20.0
 
@@ -54,16 +56,17 @@ class PilotPlots:
     def __init__(self, signals):
         self.pipe = ColumnDataSource({"north": [], "east": []}, name="rda-pilot-pipe")
         self.track = ColumnDataSource({k: [] for k in TRACK_COLUMNS}, name="rda-pilot-track")
-        self.vehicle = ColumnDataSource({"north": [0.0], "east": [0.0], "angle": [0.0], "frame": [0]},
-                                        name="rda-pilot-vehicle")
+        self.vehicle = ColumnDataSource(self._vehicle(0.0, 0.0, 0.0, 0), name="rda-pilot-vehicle")
         self.plan = figure(title="Plan view", height=420, sizing_mode="stretch_width", match_aspect=True,
                            x_axis_label="east, y [m]", y_axis_label="north, x [m]", tools=TOOLS)
         self.plan.line("east", "north", source=self.pipe, color="#8c564b", line_width=4, alpha=0.6,
                        legend_label="pipe")
         track = self.plan.line("east", "north", source=self.track, color="#1f77b4", line_width=2,
                                legend_label="track")
-        boat = self.plan.scatter("east", "north", source=self.vehicle, marker="triangle", size=18, angle="angle",
-                                 color="#d62728", legend_label="vehicle")
+        boat = self.plan.scatter("east", "north", source=self.vehicle, marker="circle", size=12, color="#d62728",
+                                 legend_label="vehicle (line: bow)")
+        self.plan.segment("east", "north", "bow_east", "bow_north", source=self.vehicle, color="#d62728",
+                          line_width=3)
         # the view follows the vehicle and its track (the pipe may reach beyond it), at least 20 m across
         for axis in (self.plan.x_range, self.plan.y_range):
             axis.renderers = [track, boat]
@@ -123,6 +126,12 @@ class PilotPlots:
         self.history.clear()
         self.scope.data = {k: [] for k in self.scope.data}
 
+    @staticmethod
+    def _vehicle(north, east, psi, frame):
+        """The vehicle's row: position, the end of its bow line (BOW m along the heading), the update number."""
+        return {"north": [north], "east": [east], "bow_north": [north + BOW * math.cos(psi)],
+                "bow_east": [east + BOW * math.sin(psi)], "psi": [psi], "frame": [frame]}
+
     def push(self, samples, frame):
         """Stream samples ``[(t, values, seq), ...]`` (``values`` ``{name: value}`` in SI units) as one update.
 
@@ -134,8 +143,7 @@ class PilotPlots:
         self.track.stream({"t": t, "north": [v["x"] for v in rows], "east": [v["y"] for v in rows],
                            "depth": [v["z"] for v in rows], "seq": [s[2] for s in samples]}, rollover=ROLLOVER)
         last = rows[-1]
-        # a triangle marker points up (north) at angle 0; Bokeh's angle is anticlockwise, psi clockwise
-        self.vehicle.data = {"north": [last["x"]], "east": [last["y"]], "angle": [-last["psi"]], "frame": [frame]}
+        self.vehicle.data = self._vehicle(last["x"], last["y"], last["psi"], frame)
         new = [(s[0], s[1]) for s in samples]
         self.history.extend(new)
         self.scope.stream(self._columns(new), rollover=ROLLOVER)

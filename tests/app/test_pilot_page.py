@@ -117,3 +117,14 @@ def test_two_pages_are_two_simulations():
     a.input.param.update(demand=[1.0, 0.0, 0.0, 0.0], seq=1)
     ticks(a, 10)
     assert a.sim is not b.sim and b.sim.t == 0.0 and np.all(b.sim.eta == 0.0)
+
+
+def test_the_bow_line_points_along_the_heading(page):
+    page.set_running(True)
+    page.input.param.update(demand=[0.0, 0.0, 0.0, 1.0], seq=1)    # yaw to starboard: heading grows
+    ticks(page, 20)
+    v = page.plots.vehicle.data
+    psi = page.sim.eta[5]
+    assert psi > 0.3
+    d_east, d_north = v["bow_east"][0] - v["east"][0], v["bow_north"][0] - v["north"][0]
+    assert d_east == pytest.approx(1.5 * np.sin(psi)) and d_north == pytest.approx(1.5 * np.cos(psi))
