@@ -51,8 +51,10 @@ def warm_vehicle(name):
             if controller is None:
                 scenario = rda.vehicles.default_scenario(vehicle)
                 rda.simulate(vehicle, WARM_T_FINAL, x0=scenario["x0"], inputs=list(scenario["inputs"]))
-            else:
-                rda.simulate(vehicle, WARM_T_FINAL, controller=controller, setpoint=list(WARM_SETPOINT))
+            else:  # the tuner's path: the run, its metrics, plot columns and CSV
+                from rda_app.components import tuner_model
+                _, result = tuner_model.simulate(vehicle, controller, WARM_T_FINAL, list(WARM_SETPOINT))
+                result.to_csv()
             ran += 1
         except Exception as exc:  # noqa: BLE001 - warming is an optimisation: the job itself reports problems
             LOG.info("preload: %s with %s not warmed (%s)", name, type(controller).__name__, exc)
