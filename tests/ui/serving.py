@@ -142,3 +142,24 @@ def server_tracebacks(text):
                 problems.append("\n".join(block))
             block = []
     return problems
+
+
+def child_processes(pid):
+    """Process ids whose parent is ``pid`` (from /proc; zombies left out)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] not in "ZX":
+            out.append(int(entry))
+    return out
+
+
+def job_workers(server_pid):
+    """The job workers of the server: children of its forkserver(s)."""
+    return [w for child in child_processes(server_pid) for w in child_processes(child)]

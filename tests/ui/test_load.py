@@ -27,7 +27,7 @@ import time
 import numpy as np
 import pytest
 from conftest import Checked
-from serving import ARTIFACTS, Server, free_port, quick_start_argv
+from serving import ARTIFACTS, Server, free_port, job_workers, quick_start_argv
 from waiting import settle
 
 import rda_core as rda
@@ -68,25 +68,6 @@ HOOK_JS = """(source) => {
     });
   }
 }"""
-
-
-def _children(pid):
-    out = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
-                    fields = f.read().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid and fields[0] not in "ZX":
-                out.append(int(entry))
-    return out
-
-
-def _workers(server_pid):
-    """Job workers: children of the server's forkserver."""
-    return [w for child in _children(server_pid) for w in _children(child)]
 
 
 @pytest.fixture(scope="module")
@@ -205,9 +186,9 @@ def test_a_classroom_on_one_server(server, browser):
     elapsed = time.monotonic() - t_start
     # the sessions are gone: no worker may be left behind
     deadline = time.monotonic() + LIFETIME_MS / 1000 + 60
-    while _workers(server.proc.pid) and time.monotonic() < deadline:
+    while job_workers(server.proc.pid) and time.monotonic() < deadline:
         time.sleep(0.2)
-    left = _workers(server.proc.pid)
+    left = job_workers(server.proc.pid)
     load = os.getloadavg()[0]
     lines = [f"{SESSIONS} sessions (waves of {WAVE}) on one panel serve, RDA_MAX_WORKERS={MAX_WORKERS}, "
              f"{os.cpu_count()} CPUs; load average at the end {load:.1f} (uptime)",

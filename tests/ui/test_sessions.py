@@ -16,7 +16,7 @@ import weakref
 
 import dockerfile
 import pytest
-from serving import ARTIFACTS, REPO, Server, free_port
+from serving import ARTIFACTS, REPO, Server, free_port, job_workers
 
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
@@ -39,27 +39,6 @@ def _rss_mb(pid):
             if line.startswith("VmRSS:"):
                 return int(line.split()[1]) / 1024
     raise RuntimeError("no VmRSS")
-
-
-def _children(pid):
-    """Process ids whose parent is ``pid`` (from /proc; zombies left out)."""
-    out = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid and fields[0] not in "ZX":
-            out.append(int(entry))
-    return out
-
-
-def _workers(server_pid):
-    """The job workers of the server: children of its forkserver(s)."""
-    return [w for child in _children(server_pid) for w in _children(child)]
 
 
 def _poll(predicate, timeout, step=0.1):
@@ -209,15 +188,15 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, 
             page.get_by_role("button", name="Run", exact=True).click()
             contexts.append(context)
         expected = min(3, jobs.MAX_WORKERS)
-        running = _poll(lambda: len(_workers(server.proc.pid)) >= expected and _workers(server.proc.pid), 60)
+        running = _poll(lambda: len(job_workers(server.proc.pid)) >= expected and job_workers(server.proc.pid), 60)
         assert running and len(running) == expected, running
         busy_live, busy_session = _liveness_ms(server), _session_ms(server)
-        assert len(_workers(server.proc.pid)) <= jobs.MAX_WORKERS
+        assert len(job_workers(server.proc.pid)) <= jobs.MAX_WORKERS
     finally:
         for context in contexts:
             context.close()
     # the tabs are closed: the server drops the sessions, which cancels their jobs (queued ones never start)
-    gone = _poll(lambda: not _workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
+    gone = _poll(lambda: not job_workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
     med = statistics.median
     _report("sessions-latency.txt", [
         f"RDA_MAX_WORKERS = {jobs.MAX_WORKERS} on {os.cpu_count()} CPUs; 3 long RK4 simulations requested, "
@@ -226,5 +205,5 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, 
         f"with the jobs median {med(busy_live):.1f} ms (max {max(busy_live):.1f})",
         f"new session (About page built and sent): idle median {med(idle_session):.0f} ms, "
         f"with the jobs median {med(busy_session):.0f} ms"])
-    assert gone, f"workers still running after their sessions closed: {_workers(server.proc.pid)}"
+    assert gone, f"workers still running after their sessions closed: {job_workers(server.proc.pid)}"
     assert med(busy_live) < 250 and med(busy_session) < 3 * med(idle_session) + 1000
