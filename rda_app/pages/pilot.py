@@ -6,8 +6,9 @@ this session's vehicle in ticks of 50 ms of wall-clock time (a per-session
 periodic callback; :class:`rda_core.piloting.RealTimeClock` says how many
 ticks are due and measures the achieved real-time factor).  Assists: depth
 hold, heading hold, station keeping on release.  Shown live: the plan view
-with the pipe, the depth, heading and speed, and the output scope (chosen
-signals against time).  The simulation runs only while the page is shown
+with the pipe (straight, S-bend, or through the waypoints of an editable
+table), the depth, heading and speed, and the output scope (chosen signals
+against time).  The simulation runs only while the page is shown
 and Start is on; it stops for good when the session ends (the tab closes).
 """
 
@@ -19,11 +20,13 @@ import panel as pn
 import param
 
 import rda_core as rda
+from rda_app.components import pipeline_model as pm
 from rda_app.components.errors import describe
 from rda_app.components.pilot_input import KEY_MAP, PilotInput
 from rda_app.components.pilot_plots import ROLLOVER, PilotPlots, heading_deg
 from rda_app.components.text import Message, esc
 from rda_app.document import with_document_lock
+from rda_app.pages.pipeline import PointsTable
 from rda_core.piloting import DEFAULT_TICK, Assists, PilotSimulator, RealTimeClock
 
 #: the page's own logger at INFO: `panel serve` leaves the root logger at WARNING, and a session's
@@ -33,11 +36,14 @@ LOG.setLevel(logging.INFO)
 #: real-time multiples offered
 REAL_TIME = {"0.25 x": 0.25, "0.5 x": 0.5, "1 x (real time)": 1.0, "2 x": 2.0, "5 x": 5.0, "10 x": 10.0}
 CONTROLLERS = ("PID", "NonlinearPID")
-#: pipes offered: title -> factory of rda.guidance.Pipeline (None: no pipe)
+#: the pipe drawn through the waypoints of the page's table (as on the Pipeline page)
+WAYPOINTS = "Waypoints (table below)"
+#: pipes offered: title -> factory of rda.guidance.Pipeline (None: no pipe; WAYPOINTS: from the table)
 PIPES = {
     "None": None,
     "Straight, 60 m north at 2 m": lambda: rda.guidance.Pipeline.straight(60.0, depth=2.0),
     "S-bend, 60 m north, 10 m east, at 2 m": lambda: rda.guidance.Pipeline.s_bend(60.0, 10.0, depth=2.0),
+    WAYPOINTS: None,
 }
 DEFAULT_SCOPE = ("u", "v", "w")
 CURRENT_LIMIT = 2.0  # m/s
@@ -102,6 +108,13 @@ class PilotPage(pn.viewable.Viewer):
                                                  width=160)
         self.pipe = pn.widgets.Select(label="Pipe (shown, cross-track)", options=list(PIPES),
                                       value=list(PIPES)[1], sizing_mode="stretch_width")
+        self.wp_radius = pn.widgets.FloatInput(label=pm.FIELDS["wp_radius"].title, value=pm.FIELDS["wp_radius"].default,
+                                               step=0.5, width=190, css_classes=["rda-pilot-wp-radius"])
+        self.waypoints = PointsTable("Waypoints", pm.WAYPOINT_COLUMNS, pm.DEFAULT_WAYPOINTS, "rda-pilot-waypoints")
+        self.waypoint_box = pn.Column(
+            pn.pane.HTML("<small>Points in NED: x north, y east, z depth (down), metres; each corner is cut by an "
+                         "arc of the turning radius.</small>", sizing_mode="stretch_width", margin=(0, 5)),
+            self.wp_radius, self.waypoints, sizing_mode="stretch_width", visible=False)
         self.start = pn.widgets.Toggle(label="Start", value=False, button_type="primary",
                                        css_classes=["rda-pilot-start"], width=110)
         self.reset_button = pn.widgets.Button(label="Reset", css_classes=["rda-pilot-reset"], width=110)
@@ -121,7 +134,8 @@ class PilotPage(pn.viewable.Viewer):
         self._build()
         self.start.param.watch(lambda e: self.set_running(e.new), "value")
         self.reset_button.on_click(lambda _: self.reset())
-        for w in (self.vehicle, self.controller, self.current_speed, self.current_dir, self.pipe):
+        for w in (self.vehicle, self.controller, self.current_speed, self.current_dir, self.pipe, self.wp_radius,
+                  self.waypoints.table):
             w.param.watch(lambda e: self._rebuild(), "value")
         for w in (self.depth_hold, self.heading_hold, self.station):
             w.param.watch(lambda e: self._assists_changed(), "value")
@@ -145,12 +159,19 @@ class PilotPage(pn.viewable.Viewer):
             if v is None or not math.isfinite(v) or not lo <= v <= hi:
                 raise rda.ConfigurationError(f"{label} must be within [{lo:g}, {hi:g}], got {v!r}")
         current = rda.Current(speed, math.radians(direction)) if speed > 0 else None
-        make_pipe = PIPES[self.pipe.value]
         vehicle = rda.vehicles.load(self.vehicle.value)
         controller = getattr(rda.control, self.controller.value)
-        return PilotSimulator(vehicle, controller=controller, current=current,
-                              pipeline=make_pipe() if make_pipe else None, assists=self._assists(),
-                              real_time=self.real_time.value)
+        return PilotSimulator(vehicle, controller=controller, current=current, pipeline=self._pipeline(),
+                              assists=self._assists(), real_time=self.real_time.value)
+
+    def _pipeline(self):
+        """The chosen pipe (None: no pipe); from the waypoint table, an RDAError naming a bad point or radius."""
+        self.waypoint_box.visible = self.pipe.value == WAYPOINTS
+        if self.pipe.value == WAYPOINTS:
+            radius = pm.FIELDS["wp_radius"].check(self.wp_radius.value)
+            return rda.guidance.Pipeline.from_waypoints(list(self.waypoints.points()), radius=radius)
+        make_pipe = PIPES[self.pipe.value]
+        return make_pipe() if make_pipe else None
 
     def _build(self):
         self.sim = self._make_sim()
@@ -327,7 +348,7 @@ class PilotPage(pn.viewable.Viewer):
             pn.pane.Markdown("### Pilot", margin=(0, 5)),
             self.vehicle, self.controller,
             pn.pane.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
-            self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe,
+            self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe, self.waypoint_box,
             pn.Row(self.start, self.reset_button),
             pn.pane.HTML(key_map_html(), stylesheets=[KEYS_CSS], sizing_mode="stretch_width"),
             self.message, self.input, width=340)

@@ -178,6 +178,7 @@ class Pipeline:
         self.altitude = altitude
         self.description = description
         self._table = {}
+        self._spacing = None
 
     def __repr__(self):
         return f"<Pipeline {self.kind}: {len(self._pieces)} pieces, {self.length:.4g} m>"
@@ -387,9 +388,7 @@ class Pipeline:
         :data:`MAX_NODES` nodes).
         """
         if spacing is None:
-            probe = np.linspace(0.0, self.length, min(MAX_NODES, max(2001, int(self.length / 0.05))))
-            kmax = float(np.max(self.curvature(probe)))
-            spacing = min(0.25, math.sqrt(8 * TABLE_TOLERANCE / kmax) if kmax > 0 else 0.25)
+            spacing = self._default_spacing()
         n = int(min(MAX_NODES, max(2, math.ceil(self.length / spacing) + 1)))
         if n not in self._table:
             s = np.linspace(0.0, self.length, n)
@@ -397,6 +396,14 @@ class Pipeline:
             chi = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
             self._table[n] = (self.length / (n - 1), pos, chi, d1[:, 2].copy())
         return self._table[n]
+
+    def _default_spacing(self):
+        """The table's default node spacing [m] (computed once: a pipeline does not change)."""
+        if self._spacing is None:
+            probe = np.linspace(0.0, self.length, min(MAX_NODES, max(2001, int(self.length / 0.05))))
+            kmax = float(np.max(self.curvature(probe)))
+            self._spacing = min(0.25, math.sqrt(8 * TABLE_TOLERANCE / kmax) if kmax > 0 else 0.25)
+        return self._spacing
 
     # ------------------------------------------------------------------ projection
     def project(self, points, track=False, window=None):

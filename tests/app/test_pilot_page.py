@@ -5,6 +5,7 @@ import types
 import numpy as np
 import pytest
 
+import rda_core as rda
 from rda_app.pages.pilot import PIPES, PilotPage
 
 
@@ -128,3 +129,27 @@ def test_the_bow_line_points_along_the_heading(page):
     assert psi > 0.3
     d_east, d_north = v["bow_east"][0] - v["east"][0], v["bow_north"][0] - v["north"][0]
     assert d_east == pytest.approx(1.5 * np.sin(psi)) and d_north == pytest.approx(1.5 * np.cos(psi))
+
+
+def test_waypoint_pipe_from_the_table(page):
+    from rda_app.components import pipeline_model as pm
+    from rda_app.pages.pilot import WAYPOINTS
+    assert not page.waypoint_box.visible
+    page.pipe.value = WAYPOINTS
+    assert page.waypoint_box.visible
+    want = rda.guidance.Pipeline.from_waypoints(list(pm.DEFAULT_WAYPOINTS), radius=5.0)
+    assert page.sim.pipeline.length == pytest.approx(want.length, rel=1e-12)
+    assert page.plots.pipe.data["north"][-1] == pytest.approx(pm.DEFAULT_WAYPOINTS[-1][0])
+    page.waypoints.edit(1, 1, 12.5)                           # a point moved: a new pipe through it
+    moved = page.sim
+    assert moved.pipeline.length != pytest.approx(want.length)
+    page.waypoints.edit(2, 2, float("nan"))                   # a bad point is named; the run is kept
+    assert "Waypoints, point 3, z depth [m]" in page.message.text and page.sim is moved
+    page.waypoints.edit(2, 2, 6.0)
+    page.wp_radius.value = 400.0                              # a radius that does not fit between the points
+    assert "Pilot settings" in page.message.text and "radius" in page.message.text and page.sim is not moved
+    kept = page.sim
+    page.wp_radius.value = 5.0
+    assert page.message.visible is False and page.sim is not kept
+    page.pipe.value = "None"
+    assert not page.waypoint_box.visible and page.sim.pipeline is None

@@ -75,6 +75,18 @@ def test_spline_arc_length_parametrised():
     assert np.sum(np.linalg.norm(np.diff(fine, axis=0), axis=1)) == pytest.approx(s[4] - s[3], rel=1e-8)
 
 
+def test_table_is_computed_once(monkeypatch):
+    """A pipeline does not change: its table (and the curvature scan that sets its spacing) is made once."""
+    pipe = G.Pipeline.from_waypoints([(0, 0, 10), (50, 0, 10), (80, 30, 12)], radius=5.0)
+    calls = []
+    curvature = pipe.curvature
+    monkeypatch.setattr(pipe, "curvature", lambda s: calls.append(len(s)) or curvature(s))
+    first = pipe.table()
+    assert calls == [2001] and first[0] <= math.sqrt(8 * 1e-4 * 5.0) + 1e-12    # chords within 0.1 mm on R = 5 m
+    pipe.project([(10.0, 1.0, 10.0), (60.0, 5.0, 11.0)])
+    assert pipe.table() is first and calls == [2001]
+
+
 def test_projection_follows_a_hairpin_that_comes_close_to_itself():
     # the two legs are 4 m apart: 2.1 m right of the first leg is 1.9 m from the return leg
     pipe = G.Pipeline.from_waypoints([(0, 0, 5), (30, 0, 5), (30, 4, 5), (0, 4, 5)], radius=2.0)
