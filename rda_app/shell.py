@@ -77,6 +77,7 @@ def build_app():
     -------
     panel.template.BaseTemplate
     """
+    theme.serve_panel_assets_locally()
     shell = AppShell(page=find(requested_page()).slug)
     if pn.state.location is not None:
         pn.state.location.sync(shell, {"page": "page"})
