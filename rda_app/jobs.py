@@ -13,6 +13,14 @@ check of an uploaded file) runs as a :class:`Job`:
   a job used goes back to the system when it ends.  Workers run at a lower
   CPU priority (:data:`WORKER_NICE`) than the server, which keeps answering
   every session while they compute.
+* **Or in the session's warm worker** (``Job(kind, reuse=True)``, e.g. the
+  tuner's live response): one long-lived process per browser session and
+  kind, fed each job through its pipe, so a job pays no process start and
+  no first calls of its own (measured: a fresh worker per slider move cost
+  more than the run itself).  It still takes a slot of the pool for every
+  job, is told to cancel through its own flag, and is ended when its session
+  is destroyed, when a job of it fails to stop or to report, and, least
+  recently used first, when more than :data:`MAX_WARM` idle ones exist.
 * **From one bounded pool per server**: at most :data:`MAX_WORKERS` jobs run
   at once (``RDA_MAX_WORKERS``, default: the number of CPUs).  The others wait
   in a first-come first-served queue; ``on_queue(position)`` tells the page
@@ -92,6 +100,8 @@ def _env_int(name, default, low=1):
 MAX_WORKERS = _env_int("RDA_MAX_WORKERS", os.cpu_count() or 1)
 #: most jobs waiting for a worker (``RDA_MAX_QUEUE``, default 64); more are refused
 MAX_QUEUE = _env_int("RDA_MAX_QUEUE", 64, low=0)
+#: most idle warm workers kept (``RDA_MAX_WARM``, default 16); beyond, the least recently used is ended
+MAX_WARM = _env_int("RDA_MAX_WARM", 16, low=0)
 
 #: Wall-clock limit of one job's run [s], by kind (waiting in the queue does not count).
 LIMITS = {
@@ -157,13 +167,15 @@ class Pool:
     job is admitted until its worker process has ended.
     """
 
-    def __init__(self, max_workers=None, max_queue=None):
+    def __init__(self, max_workers=None, max_queue=None, max_warm=None):
         self.max_workers = max_workers or MAX_WORKERS
         self.max_queue = MAX_QUEUE if max_queue is None else max_queue
+        self.max_warm = MAX_WARM if max_warm is None else max_warm
         self._lock = threading.Lock()
         self._running = []
         self._waiting = []
         self._sessions = {}
+        self._warm = {}   # (session, kind) -> WarmWorker
         #: most jobs that ever ran at once (for tests and the log)
         self.peak = 0
 
@@ -227,13 +239,50 @@ class Pool:
             return set(self._sessions.get(session, ()))
 
     def cancel_session(self, session, reason="the browser session was closed"):
-        """Cancel every job of ``session``; returns how many."""
+        """Cancel every job of ``session`` and end its warm workers; returns how many jobs."""
         jobs = self.session_jobs(session)
         for job in jobs:
             job.stop(reason)
         if jobs:
             LOG.info("cancelled %d job(s) of session %s: %s", len(jobs), session, reason)
+        with self._lock:
+            warm = [self._warm.pop(key) for key in list(self._warm) if key[0] == session]
+        for worker in warm:
+            worker.close()
         return len(jobs)
+
+    # -- warm workers
+    def warm_worker(self, session, kind, nice):
+        """The warm worker of ``session`` for jobs of ``kind`` (a new, unstarted one if it has none
+        or its process ended); idle ones beyond :attr:`max_warm` are ended, least recently used first."""
+        evicted = []
+        with self._lock:
+            worker = self._warm.get((session, kind))
+            if worker is not None and worker.ended():
+                del self._warm[(session, kind)]
+                worker = None
+            if worker is None:
+                worker = self._warm[(session, kind)] = WarmWorker(session, kind, nice)
+                idle = sorted((w for w in self._warm.values() if not w.busy and w is not worker),
+                              key=lambda w: w.used)
+                while idle and len(self._warm) > max(self.max_warm, 1):
+                    evicted.append(idle.pop(0))
+                    del self._warm[(evicted[-1].session, evicted[-1].kind)]
+        for old in evicted:
+            old.close()
+        return worker
+
+    def discard_warm(self, worker):
+        """End ``worker`` (its job did not finish cleanly) and forget it."""
+        with self._lock:
+            if self._warm.get((worker.session, worker.kind)) is worker:
+                del self._warm[(worker.session, worker.kind)]
+        worker.close()
+
+    def warm_workers(self, session=None):
+        """The warm workers kept (of ``session`` only, when given)."""
+        with self._lock:
+            return [w for (s, _), w in self._warm.items() if session is None or s == session]
 
 
 _POOL = None
@@ -334,18 +383,25 @@ def _die_with_parent(server_pid):
     threading.Thread(target=watch, name="rda-parent-watch", daemon=True).start()
 
 
-def _worker(target, args, conn, progress, cancel, server_pid, nice=WORKER_NICE):
-    """Body of the worker process.
-
-    Runs ``target(*args, report, cancel)``, an iterator of results, sending
-    each as it is produced, then the outcome.
-    """
+def _start_worker(server_pid, nice):
     _die_with_parent(server_pid)
     try:
         os.nice(nice)
     except (OSError, AttributeError):
         pass
 
+
+def _internal(what, target):
+    ref = new_reference()
+    print(f"internal error [{ref}] {what} {getattr(target, '__qualname__', target)}:", file=sys.stderr)
+    traceback.print_exc()
+    sys.stderr.flush()
+    return ref
+
+
+def _run_target(target, args, conn, progress, cancel):
+    """Run ``target(*args, report, cancel)``, an iterator of results, sending each as it is
+    produced, then the outcome."""
     def report(fraction):
         progress.value = float(fraction)
     try:
@@ -357,21 +413,96 @@ def _worker(target, args, conn, progress, cancel, server_pid, nice=WORKER_NICE):
     except rda.RDAError as exc:
         out = ("error", str(exc))
     except Exception as exc:  # noqa: BLE001 - a bug: traceback to the server log, a reference to the page
-        ref = new_reference()
-        print(f"internal error [{ref}] in worker {getattr(target, '__qualname__', target)}:", file=sys.stderr)
-        traceback.print_exc()
-        sys.stderr.flush()
-        out = ("internal", (ref, f"{type(exc).__name__} in the worker"))
+        out = ("internal", (_internal("in worker", target), f"{type(exc).__name__} in the worker"))
     try:
         conn.send(out)
     except Exception:  # noqa: BLE001 - e.g. an unpicklable part or outcome
-        ref = new_reference()
-        print(f"internal error [{ref}] sending the outcome of {getattr(target, '__qualname__', target)}:",
-              file=sys.stderr)
-        traceback.print_exc()
-        sys.stderr.flush()
-        conn.send(("internal", (ref, "the worker's result could not be sent")))
+        conn.send(("internal", (_internal("sending the outcome of", target), "the worker's result could not be sent")))
+
+
+def _worker(target, args, conn, progress, cancel, server_pid, nice=WORKER_NICE):
+    """Body of a worker process for one job (:func:`_run_target`)."""
+    _start_worker(server_pid, nice)
+    _run_target(target, args, conn, progress, cancel)
     conn.close()
+
+
+def _serve(conn, progress, cancel, server_pid, nice):
+    """Body of a warm worker: ``(target, args)`` after ``(target, args)`` from ``conn``
+    (:func:`_run_target` each) until None or the server's end of the pipe closes."""
+    _start_worker(server_pid, nice)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            break
+        if task is None:
+            break
+        _run_target(*task, conn, progress, cancel)
+    conn.close()
+
+
+class WarmWorker:
+    """A long-lived worker process of one browser session for its jobs of one kind
+    (``Job(kind, reuse=True)``; made by :meth:`Pool.warm_worker`).
+
+    It has its own cancel flag and progress value (a running process cannot be
+    handed new ones); the job forwards its Cancel to it.  ``busy`` while a job
+    uses it.
+    """
+
+    def __init__(self, session, kind, nice):
+        self.session, self.kind = session, kind
+        self._ctx = _context()
+        self.cancel = self._ctx.Event()
+        self.progress = self._ctx.Value("d", 0.0, lock=False)
+        self.conn, self._child = self._ctx.Pipe(duplex=True)
+        self.proc = self._ctx.Process(target=_serve, args=(self._child, self.progress, self.cancel, os.getpid(),
+                                                           nice), daemon=True, name=f"rda-warm-{kind}")
+        self.busy = False
+        self.used = time.monotonic()
+        self.jobs = 0
+        self._closed = False
+
+    def __repr__(self):
+        return f"<WarmWorker {self.kind} of {self.session} pid={self.proc.pid} jobs={self.jobs}>"
+
+    @property
+    def started(self):
+        return self.proc.pid is not None
+
+    def ended(self):
+        """True once closed or its process has exited."""
+        return self._closed or (self.started and not self.proc.is_alive())
+
+    async def start(self):
+        await asyncio.to_thread(self.proc.start)
+        self._child.close()
+
+    def submit(self, target, args):
+        """Start a job: a fresh cancel flag and progress, then the task through the pipe."""
+        self.cancel.clear()
+        self.progress.value = 0.0
+        self.jobs += 1
+        self.conn.send((target, args))
+
+    def release(self, reusable):
+        """The job using it is over; a worker that is not ``reusable`` (or was closed meanwhile) is ended."""
+        self.busy, self.used = False, time.monotonic()
+        if not reusable or self._closed:
+            pool().discard_warm(self)
+
+    def close(self):
+        """End the process (it holds nothing to save); idempotent.  A job using it sees the
+        process end; its pipe is closed once that job lets go of it (:meth:`release`)."""
+        self._closed = True
+        self.cancel.set()
+        if not self.started:
+            self._child.close()
+        elif self.proc.is_alive():
+            self.proc.terminate()
+        if not self.busy:
+            self.conn.close()
 
 
 def _exit_reason(code):
@@ -404,6 +535,10 @@ class Job:
     session : str, optional
         The browser session it belongs to; by default the current one (in a
         server), whose end cancels the job.
+    reuse : bool
+        Run in the session's warm worker for this kind (:class:`WarmWorker`,
+        started by the first such job, ended with the session) instead of a
+        fresh process: for short interactive jobs, one at a time per session.
 
     Attributes
     ----------
@@ -420,8 +555,9 @@ class Job:
         The worker's process id while it runs.
     """
 
-    def __init__(self, kind="default", session=None):
+    def __init__(self, kind="default", session=None, reuse=False):
         self.kind = kind
+        self.reuse = bool(reuse)
         self.id = next(_IDS)
         self.session = session if session is not None else _current_session()
         self._ctx = _context()
@@ -549,54 +685,36 @@ class Job:
     async def _run(self, target, args, on_part, on_progress, poll, limit_s):
         if self.cancel.is_set():
             raise self._cancelled("cancelled before it started")
-        recv, send = self._ctx.Pipe(duplex=False)
         nice = 0 if self.kind in INTERACTIVE else WORKER_NICE
-        proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel,
-                                                       os.getpid(), nice), daemon=True)
-        await asyncio.to_thread(proc.start)
+        if self.reuse:
+            warm = await self._warm_worker(nice, poll)
+            proc, conn, flag = warm.proc, warm.conn, warm.cancel
+            self._progress = warm.progress
+        else:
+            warm, flag = None, self.cancel
+            conn, send = self._ctx.Pipe(duplex=False)
+            proc = self._ctx.Process(target=_worker, args=(target, args, send, self._progress, self.cancel,
+                                                           os.getpid(), nice), daemon=True)
+            await asyncio.to_thread(proc.start)
+            send.close()
         self.pid = proc.pid
-        send.close()
-        parts = []
-        cancelled_at = None
-        started = time.monotonic()
+        clean = False
         try:
-            while True:
-                if recv.poll():
-                    try:
-                        status, payload = await asyncio.to_thread(recv.recv)
-                    except EOFError:  # the worker died before it could report (e.g. at start-up)
-                        proc.join(1.0)
-                        if self.cancel.is_set():
-                            raise self._cancelled("cancelled (worker terminated)") from None
-                        raise self._died(proc) from None
-                    if status != "part":
-                        break
-                    parts.append(payload)
-                    if on_part is not None:
-                        on_part(payload)
-                    continue
-                if not proc.is_alive() and not recv.poll():
-                    raise self._died(proc)
-                if time.monotonic() - started > limit_s:
-                    raise JobTimeout(f"took longer than {limit_s:g} s, the limit for a {self.kind} job "
-                                     "on this server, and was stopped")
-                if self.cancel.is_set():
-                    cancelled_at = cancelled_at or time.monotonic()
-                    if time.monotonic() - cancelled_at > CANCEL_GRACE:
-                        raise self._cancelled("cancelled (worker terminated)")
-                if on_progress is not None:
-                    on_progress(self.fraction)
-                await asyncio.sleep(poll)
+            if warm is not None:
+                try:
+                    warm.submit(target, args)
+                except (BrokenPipeError, ConnectionError, OSError):  # it ended since (e.g. its session closed)
+                    if self.cancel.is_set():
+                        raise self._cancelled("cancelled (worker terminated)") from None
+                    raise self._died(proc) from None
+            status, payload, parts = await self._collect(proc, conn, flag, on_part, on_progress, poll, limit_s)
+            clean = True
         finally:
-            recv.close()
-            if proc.is_alive():
-                await asyncio.to_thread(proc.join, 0.5)
-            if proc.is_alive():
-                proc.terminate()
-                await asyncio.to_thread(proc.join, 1.0)
-            if proc.is_alive():
-                proc.kill()
-                await asyncio.to_thread(proc.join, 1.0)
+            if warm is not None:  # unclean: it may still be computing, or be half-way through a message
+                warm.release(reusable=clean)
+            else:
+                conn.close()
+                await self._end(proc)
         if status == "cancelled":
             raise self._cancelled(payload)
         if status == "error":
@@ -606,6 +724,72 @@ class Job:
         if on_progress is not None:
             on_progress(1.0)
         return parts
+
+    async def _warm_worker(self, nice, poll):
+        """The session's warm worker for this kind, once the job before it has finished (started if new)."""
+        workers = pool()
+        while True:
+            warm = workers.warm_worker(self.session, self.kind, nice)
+            if not warm.busy:
+                break
+            if self.cancel.is_set():
+                raise self._cancelled("cancelled while waiting for its worker")
+            await asyncio.sleep(poll)
+        warm.busy = True
+        if not warm.started:
+            try:
+                await warm.start()
+            except BaseException:
+                warm.release(reusable=False)
+                raise
+        return warm
+
+    @staticmethod
+    async def _end(proc):
+        if proc.is_alive():
+            await asyncio.to_thread(proc.join, 0.5)
+        if proc.is_alive():
+            proc.terminate()
+            await asyncio.to_thread(proc.join, 1.0)
+        if proc.is_alive():
+            proc.kill()
+            await asyncio.to_thread(proc.join, 1.0)
+
+    async def _collect(self, proc, conn, flag, on_part, on_progress, poll, limit_s):
+        """Parts until the outcome: ``(status, payload, parts)``; the job's Cancel goes to ``flag``."""
+        parts = []
+        cancelled_at = None
+        started = time.monotonic()
+        while True:
+            if conn.poll():
+                try:
+                    status, payload = await asyncio.to_thread(conn.recv)
+                except EOFError:  # the worker died before it could report (e.g. at start-up)
+                    await asyncio.to_thread(proc.join, 1.0)
+                    if self.cancel.is_set():
+                        raise self._cancelled("cancelled (worker terminated)") from None
+                    raise self._died(proc) from None
+                if status != "part":
+                    return status, payload, parts
+                parts.append(payload)
+                if on_part is not None:
+                    on_part(payload)
+                continue
+            if not proc.is_alive() and not conn.poll():
+                if self.cancel.is_set():
+                    raise self._cancelled("cancelled (worker terminated)")
+                raise self._died(proc)
+            if time.monotonic() - started > limit_s:
+                raise JobTimeout(f"took longer than {limit_s:g} s, the limit for a {self.kind} job "
+                                 "on this server, and was stopped")
+            if self.cancel.is_set():
+                flag.set()
+                cancelled_at = cancelled_at or time.monotonic()
+                if time.monotonic() - cancelled_at > CANCEL_GRACE:
+                    raise self._cancelled("cancelled (worker terminated)")
+            if on_progress is not None:
+                on_progress(self.fraction)
+            await asyncio.sleep(poll)
 
 
 def check_vehicle_file(text, filename, report=None, cancel=None):

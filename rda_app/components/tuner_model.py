@@ -7,9 +7,10 @@
 * :func:`response`: one closed-loop run and its metrics
   (``rda.simulate`` and ``rda.control.metrics.response_metrics``);
 * :func:`response_job` (the live response, from a :class:`ResponseSpec`),
-  :func:`tune_job`, :func:`monte_carlo_job`, :func:`worst_case_job`:
-  generator targets for :class:`rda_app.jobs.Job` (they run in a worker
-  process and yield picklable results).
+  :func:`csv_job` (its CSV, when the download is clicked), :func:`tune_job`,
+  :func:`monte_carlo_job`, :func:`worst_case_job`: generator targets for
+  :class:`rda_app.jobs.Job` (they run in a worker process and yield
+  picklable results).
 
 numpy is used only to reshape results into plot columns (angles to degrees).
 """
@@ -155,18 +156,26 @@ class ResponseSpec(NamedTuple):
     omega: float = 0.2
 
 
-def response_parts(spec, cancel=None):
-    """:func:`simulate` of ``spec``: yields its :class:`Response`, then the run's CSV text."""
-    resp, res = simulate(spec.vehicle.load(), spec.controller, spec.t_final,
-                         reference(spec.setpoint, spec.shape, spec.omega), cancel=cancel)
-    yield resp
-    yield res.to_csv()
+def _run_spec(spec, cancel=None):
+    return simulate(spec.vehicle.load(), spec.controller, spec.t_final,
+                    reference(spec.setpoint, spec.shape, spec.omega), cancel=cancel)
 
 
 def response_job(spec, report=None, cancel=None):
-    """Worker: the live response of ``spec`` (:func:`response_parts`); the plots can be drawn
-    while the CSV is still being written."""
-    yield from response_parts(spec, cancel)
+    """Worker: the :class:`Response` of ``spec`` (:func:`simulate`).  Its CSV, which takes
+    longer to write than the run takes, is made only when asked for (:func:`csv_job`)."""
+    yield _run_spec(spec, cancel)[0]
+
+
+def response_csv(spec, cancel=None):
+    """The CSV (``SimulationResult.to_csv()``) of the run ``spec`` describes (the run is repeated:
+    the same settings give the same run)."""
+    return _run_spec(spec, cancel)[1].to_csv()
+
+
+def csv_job(spec, report=None, cancel=None):
+    """Worker: :func:`response_csv` of ``spec``."""
+    yield response_csv(spec, cancel)
 
 
 def metrics_rows(metrics):

@@ -3,8 +3,10 @@
 Everything numeric comes from ``rda_core`` through
 :mod:`rda_app.components.tuner_model`: ``rda.simulate`` and
 ``rda.control.metrics.response_metrics`` for the live response (about 25 ms
-for the paper's 100 s scenario, as a "response" job; a newer slider position
-supersedes a running one and its results are dropped), ``rda.tuning.tune``,
+for the paper's 100 s scenario, as a "response" job in the session's warm
+worker, :class:`rda_app.jobs.WarmWorker`; a newer slider position supersedes
+a running one and its results are dropped; the run's CSV is made only when
+its download is clicked), ``rda.tuning.tune``,
 ``rda.robustness.monte_carlo`` and ``rda.robustness.worst_case``, all in worker
 processes (:class:`rda_app.jobs.Job`, progress and Cancel).  Outside a server (tests, notebooks) the live response
 is computed at once, in this process.
@@ -98,7 +100,7 @@ class TunerPage(pn.viewable.Viewer):
         self._hold = True
         self._response_job = None
         self._response_seq = 0   # the latest response request; parts of older ones are dropped
-        self._csv_data = None    # the shown run's CSV text, or its SimulationResult (outside a server)
+        self._shown = None       # (ResponseSpec, SimulationResult or None) of the shown run, for its CSV
         self._tune_job = None
         self._robust_job = None
         self.tune_result = None
@@ -156,8 +158,9 @@ class TunerPage(pn.viewable.Viewer):
                                                label="Gains (TOML)", color="light", css_classes=["rda-tuner-toml"])
         self.dl_json = pn.widgets.FileDownload(callback=lambda: self._export("json"), filename="rda_gains.json",
                                                label="Gains (JSON)", color="light", css_classes=["rda-tuner-json"])
-        self.dl_csv = pn.widgets.FileDownload(callback=self._csv, filename="rda_tuner_response.csv",
-                                              label="Response (CSV)", color="light", css_classes=["rda-tuner-csv"])
+        self.dl_csv = pn.widgets.FileDownload(callback=self._download_csv, filename="rda_tuner_response.csv",
+                                              label="Response (CSV)", color="light", disabled=True,
+                                              css_classes=["rda-tuner-csv"])
         # wiring
         self.preset.on_click(lambda _: self.apply_paper_preset())
         self.pin_button.on_click(lambda _: self.pin())
@@ -327,7 +330,7 @@ class TunerPage(pn.viewable.Viewer):
             return None
         self._response_seq += 1
         self._show_response(resp)
-        self._csv_data = res
+        self._shown = (spec, res)
         return resp
 
     def request_update(self):
@@ -350,7 +353,7 @@ class TunerPage(pn.viewable.Viewer):
         if self._response_job is not None:
             self._response_job.stop(SUPERSEDED)
         self._response_seq += 1
-        self._response_job = jobs.Job("response")
+        self._response_job = jobs.Job("response", reuse=True)
         return self._response_job, self._response_seq
 
     async def _run_response(self, spec, then=None):
@@ -364,7 +367,7 @@ class TunerPage(pn.viewable.Viewer):
         latest is a message (the plots keep the last run)."""
         try:
             await job.run(tm.response_job, (spec,), poll=RESPONSE_POLL,
-                          on_part=lambda part: with_document_lock(self._show_part, seq, part, then,
+                          on_part=lambda part: with_document_lock(self._show_part, seq, part, then, spec,
                                                                   on_error=self.internal_error))
         except rda.SimulationCancelled as exc:
             if seq == self._response_seq and job.reason != SUPERSEDED:
@@ -376,14 +379,12 @@ class TunerPage(pn.viewable.Viewer):
                 with_document_lock(self._fail, describe("Response", exc))
             return
 
-    def _show_part(self, seq, part, then=None):
-        """A part of response job ``seq``: dropped unless it is the latest job's."""
+    def _show_part(self, seq, part, then=None, spec=None):
+        """The response of job ``seq`` (of ``spec``): dropped unless it is the latest job's."""
         if seq != self._response_seq:
             return
-        if isinstance(part, str):
-            self._csv_data = part
-            return
         self._show_response(part)
+        self._shown = (spec, None) if spec is not None else None
         if then is not None:
             then(part)
 
@@ -399,7 +400,8 @@ class TunerPage(pn.viewable.Viewer):
         """Plots first; the table and the status line follow in their own message (in a server),
         so the browser redraws the plots without waiting for the page's re-layout."""
         self.response = resp
-        self._csv_data = None  # until this run's CSV arrives
+        self._shown = None
+        self.dl_csv.disabled = False
         self.runs += 1
         if self.alert.visible:
             self.alert.clear()
@@ -623,11 +625,23 @@ class TunerPage(pn.viewable.Viewer):
         return io.StringIO(text)
 
     def _csv(self):
-        """The shown run's CSV (``SimulationResult.to_csv()``): its text from the worker, or the result here."""
-        data = self._csv_data
-        if data is None:
+        """The shown run's CSV (``SimulationResult.to_csv()``), made here (None before the first run)."""
+        if self._shown is None:
             return None
-        return io.StringIO(data if isinstance(data, str) else data.to_csv())
+        spec, res = self._shown
+        return io.StringIO(res.to_csv() if res is not None else tm.response_csv(spec))
+
+    async def _download_csv(self):
+        """The download's callback: in a server the shown run's CSV is made by a job in the session's
+        warm worker (``tm.csv_job``, the run repeated) only now, not after every change."""
+        if not _in_server() or self._shown is None or self._shown[1] is not None:
+            return self._csv()
+        try:
+            parts = await jobs.Job("response", reuse=True).run(tm.csv_job, (self._shown[0],))
+        except Exception as exc:  # noqa: BLE001
+            with_document_lock(self._fail, describe("Response (CSV)", exc))
+            return None
+        return io.StringIO(parts[0])
 
     # ------------------------------------------------------------------ helpers
     def _fail(self, message, alert_type="danger"):

@@ -289,3 +289,83 @@ def test_sigkill_of_the_server_leaves_no_worker_behind(tmp_path):
         except ProcessLookupError:
             pass
         proc.wait(10)
+
+
+# ---------------------------------------------------------------------- warm workers (Job(reuse=True))
+def _pid_then_count(n, report, cancel):
+    """Worker: its process id, then counts to ``n`` (watching cancel)."""
+    import os
+    yield os.getpid()
+    yield from _count(n, report, cancel)
+
+
+def _ended(warm, timeout=30.0):
+    """Wait for the warm worker's process to end: its sentinel becomes ready (an event, bounded)."""
+    from multiprocessing.connection import wait
+    return bool(wait([warm.proc.sentinel], timeout)) and not warm.proc.is_alive()
+
+
+def test_warm_worker_serves_its_sessions_jobs_survives_a_cancel_and_ends_with_the_session(small_pool):
+    from types import SimpleNamespace
+
+    async def go():
+        first = await jobs.Job("test", session="S", reuse=True).run(_pid_then_count, (2,))
+        second = await jobs.Job("test", session="S", reuse=True).run(_pid_then_count, (2,))
+        other = await jobs.Job("test", session="T", reuse=True).run(_pid_then_count, (2,))
+        fresh = await jobs.Job("test", session="S").run(_pid_then_count, (2,))
+        # a newer job supersedes a running one: the older is cancelled, the worker stays and runs the newer
+        old = jobs.Job("test", session="S", reuse=True)
+        task = asyncio.ensure_future(old.run(_pid_then_count, (100_000,)))
+        while old.fraction == 0:
+            await asyncio.sleep(0.01)
+        old.stop("superseded")
+        newer = jobs.Job("test", session="S", reuse=True)
+        third = await newer.run(_pid_then_count, (2,))
+        with pytest.raises(rda.SimulationCancelled, match="stopped at"):
+            await task
+        return first, second, other, fresh, third, old
+    first, second, other, fresh, third, old = asyncio.run(go())
+    assert first[0] == second[0] == third[0]                  # one process for every job of the session
+    assert first[1:] == ["half 1", "done"] and third[1:] == first[1:]
+    assert other[0] != first[0] and fresh[0] != first[0]     # another session; a job without reuse
+    assert old.state == "cancelled"
+    warm = {w.session: w for w in small_pool.warm_workers()}
+    assert set(warm) == {"S", "T"} and warm["S"].jobs == 4 and warm["S"].proc.pid == first[0]
+    assert not small_pool.running and small_pool.peak <= 2   # every job took a slot of the pool
+    jobs._session_destroyed(SimpleNamespace(id="S"))        # what Bokeh calls when the tab is closed
+    assert _ended(warm["S"]) and small_pool.warm_workers("S") == []
+    assert warm["T"].proc.is_alive()                         # another session's worker is not touched
+    small_pool.cancel_session("T")
+    assert _ended(warm["T"])
+
+
+def test_warm_workers_beyond_the_maximum_end_least_recently_used_first(small_pool):
+    small_pool.max_warm = 1
+
+    async def go():
+        await jobs.Job("test", session="A", reuse=True).run(_pid_then_count, (1,))
+        a = small_pool.warm_workers("A")[0]
+        await jobs.Job("test", session="B", reuse=True).run(_pid_then_count, (1,))
+        return a
+    a = asyncio.run(go())
+    assert _ended(a) and [w.session for w in small_pool.warm_workers()] == ["B"]
+    small_pool.cancel_session("B")
+
+
+def test_a_warm_worker_that_will_not_stop_is_replaced(small_pool, monkeypatch):
+    monkeypatch.setattr(jobs, "CANCEL_GRACE", 0.3)
+
+    async def go():
+        job = jobs.Job("test", session="S", reuse=True)
+        task = asyncio.ensure_future(job.run(_ignores_cancel))
+        while job.pid is None:
+            await asyncio.sleep(0.01)
+        stuck = small_pool.warm_workers("S")[0]
+        job.cancel.set()
+        with pytest.raises(rda.SimulationCancelled, match="terminated"):
+            await task
+        after = await jobs.Job("test", session="S", reuse=True).run(_pid_then_count, (1,))
+        return stuck, after
+    stuck, after = asyncio.run(go())
+    assert _ended(stuck) and after[0] != stuck.proc.pid and after[1:] == ["half 0", "done"]
+    small_pool.cancel_session("S")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import rda_core as rda
+from rda_app import jobs
 from rda_app.components import tuner_model as tm
 from rda_app.pages.tuner import TunerPage
 from rda_core.control.metrics import response_metrics
@@ -346,14 +347,18 @@ def test_superseded_response_never_reaches_the_plots(page):
         await page._run_response(newer)
         await first
         return old
+    warm = [w for w in jobs.pool().warm_workers(None) if w.kind == "response"]
+    before = warm[0].jobs if warm else 0
     old = asyncio.run(scenario())
     assert old.state == "cancelled" and old.reason == SUPERSEDED
+    warm = [w for w in jobs.pool().warm_workers(None) if w.kind == "response"]
+    assert len(warm) == 1 and warm[0].jobs == before + 2   # both ran in the one warm worker, started once
     assert len(shown) == 1 and shown[0]["t"][-1] == 100.0   # only the newer run was drawn
     assert not page.alert.visible, page.alert.object        # superseding is not an error
     pid = rda.control.PID(Kp=[11, 11, 20, 1], Ki=[2, 4, 1, 2], Kd=[1, 1, 2, 1])
     res = rda.simulate(page.picker.vehicle, 100.0, controller=pid, setpoint=PAPER)
     assert_shows(page, res)
-    assert page._csv().read() == res.to_csv()              # the CSV came from the same job
+    assert page._csv().read() == res.to_csv()              # the CSV is of the shown run (made on demand)
     # a part of an older request that arrives late is dropped too
     stale = tm.response(page.picker.vehicle, rda.control.PID.paper(), 50.0, PAPER)
     page._show_part(page._response_seq - 1, stale)

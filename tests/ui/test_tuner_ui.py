@@ -80,7 +80,7 @@ def timed_entry(page, selector, value):
     return page.evaluate("() => [window.__data - window.__t0, window.__drawn - window.__t0]")
 
 
-def test_gain_entry_and_slider_change_the_plot(tuner, perf):
+def test_gain_entry_and_slider_change_the_plot(tuner, perf, tmp_path):
     page = tuner
     shot(page, "tuner-paper-preset")
     page.evaluate(LISTEN_JS)
@@ -106,6 +106,12 @@ def test_gain_entry_and_slider_change_the_plot(tuner, perf):
     res = rda.simulate(rda.vehicles.load("rrc_rov2"), 100.0, controller=pid, setpoint=PAPER)
     after = data(page, columns=("t", "z", "x"))
     assert after["z"] == res["z"].tolist() and after["x"] == res["x"].tolist()
+    # the shown run's CSV, made only when the download is clicked (a job in the session's warm worker)
+    with page.expect_download(timeout=60_000) as info:
+        page.get_by_role("button", name="Response (CSV)").click()
+    path = tmp_path / "tuner.csv"
+    info.value.save_as(path)
+    assert path.read_text(encoding="utf-8") == res.to_csv()
     # pin it, then drag a slider: the response changes, the pinned copy stays
     click(page, "Pin run")
     page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('rda-tuner-pinned').data.z.length > 0")
