@@ -22,7 +22,6 @@ import numpy as np
 
 from rda_core.errors import ConfigurationError, SimulationCancelled, SimulationError, UnknownSignalError
 from rda_core.jit import etdrk4_coefficients
-from rda_core.model import Plant
 from rda_core.names import ETA_NAMES, NU_NAMES
 
 #: |state| above this is reported as divergence (as :mod:`rda_core.simulation`)
@@ -60,6 +59,11 @@ class UncertainVehicle:
         for key, value in mats.items():
             setattr(self, key, value)
         self.stiff_rates = getattr(nominal, "stiff_rates", None)
+
+    def default_thruster_controller(self):
+        """The nominal vehicle's thruster controller (its file's ``[thrusters] controller``), or None."""
+        make = getattr(self._nominal, "default_thruster_controller", None)
+        return make() if make is not None else None
 
     def g(self, eta):
         """Restoring forces g(eta) [N, N m] of this parameter set."""
@@ -152,7 +156,7 @@ class BatchResult:
         return text_or_file(text, path)
 
 
-def _default_step(samples, lam, plant):
+def _default_step(samples, lam, plant, setpoint):
     """The batched step [s]: RK4 must be stable on what the exact linear part ``lam`` leaves.
 
     The vehicle's linear damping rates -diag(M^-1 D_lin) of the nominal model
@@ -161,7 +165,8 @@ def _default_step(samples, lam, plant):
     stay inside RK4's stability interval (2.78 / rate); 2 / rate keeps a margin.
     The step is also at most 0.1 s (0.04 s without an exact thruster lag):
     the controllers' own fast loops (a sliding-mode boundary layer) need it
-    for the stated 1e-3 agreement with adaptive single runs.
+    for the stated 1e-3 agreement with adaptive single runs.  Propeller thrusters: at most
+    :func:`actuator_step` (their shaft and flow dynamics, stable and at most 0.04 s).
     """
     nv = len(plant.vehicle.state_names)
     Minv, D = samples.batch.Minv, samples.batch.D_lin
@@ -169,7 +174,139 @@ def _default_step(samples, lam, plant):
     residual = float(np.max(np.abs(rates + lam[None, :6]))) if nv >= 6 else float(np.max(rates))
     unhandled = np.abs(plant.stiff_rates[nv:]) == 0
     fastest = max(residual, 1e-9)
-    return min(0.1, 2.0 / fastest) if not unhandled.all() or not len(unhandled) else min(0.04, 2.0 / fastest)
+    step = min(0.1, 2.0 / fastest) if not unhandled.all() or not len(unhandled) else min(0.04, 2.0 / fastest)
+    return actuator_step(plant, setpoint, step)
+
+
+def exact_rates(plant) -> np.ndarray:
+    """The diagonal linear rates [1/s] ETDRK4 integrates exactly: the blocks' ``stiff_rates``, with a drive's.
+
+    A thruster controller closing a loop around a thruster state adds to that state's
+    rate (``actuator_stiff_rates``: the current loop's ``-K_ci / L`` on top of the
+    motor's ``-R / L``).  When a limit of the loop is active the state's true rate is
+    smaller (the clipped loop adds nothing): the exact part ``lam`` then exceeds it by
+    ``c`` and the explicit remainder carries ``+c``; ETDRK4 stays stable for any step as
+    long as ``c < |lam|`` (its stiff limit iterates ``x -> (c / |lam|) x + ...``), which
+    holds because the loop's rate adds to the motor's.
+    """
+    lam = np.array(plant.stiff_rates, dtype=float)
+    add = getattr(plant.drive, "actuator_stiff_rates", None)
+    if add is not None:
+        lam[plant.slices[1]] += np.asarray(add, dtype=float)
+    return lam
+
+
+#: the margin kept below the stability limit of the actuators' step (that of the damping rule: 2 / 2.78)
+STEP_MARGIN = 2.0 / 2.78
+#: the largest batched step [s] with propeller thrusters (see :func:`actuator_step`)
+PROPELLER_CAP = 0.04
+#: ratio between the candidate steps of :func:`actuator_step`
+_STEP_RATIO = 0.8
+
+
+def step_matrix(J, lam, h: float) -> np.ndarray:
+    """One ETDRK4 step of the linear system ``x' = J x`` with the exact part ``diag(lam)``: ``x_1 = S x_0``.
+
+    The scheme of :func:`integrate_rows` (Cox & Matthews' stages, with ``N(x) = (J - diag(lam)) x``)
+    written as matrices; its spectral radius against that of the exact ``e^(h J)`` tells whether the
+    step is stable on that linearisation.
+    """
+    J = np.asarray(J, dtype=float)
+    E, E2, Q, f1, f2, f3, _ = etdrk4_coefficients(lam, h)
+    B = J - np.diag(lam)
+    QB = Q[:, None] * B
+    A = np.diag(E2) + QB                                    # a = E2 x + Q N(x)
+    Bm = np.diag(E2) + QB @ A                               # b = E2 x + Q N(a)
+    C = E2[:, None] * A + QB @ (2.0 * Bm - np.eye(len(lam)))    # c = E2 a + Q (2 N(b) - N(x))
+    return np.diag(E) + f1[:, None] * B + 2.0 * f2[:, None] * (B @ A + B @ Bm) + f3[:, None] * (B @ C)
+
+
+def propeller_parts(actuators) -> list:
+    """The propeller thruster blocks with states among ``actuators`` (its parts when side by side)."""
+    from rda_core.thrusters.propellers import PropellerThrusters
+    parts = getattr(actuators, "parts", (actuators,)) if actuators is not None else ()
+    return [b for b in parts if isinstance(b, PropellerThrusters) and len(b.state_names)]
+
+
+def is_stable(J, lam, h: float) -> bool:
+    """Whether one ETDRK4 step (:func:`step_matrix`) on ``x' = J x`` grows no mode faster than the exact flow.
+
+    Its spectral radius must be at most ``max(1, e^(h max Re lambda(J))) + 1e-9``: a closed loop
+    that is itself unstable at that state may grow as fast as it does, no faster.
+    """
+    from scipy.linalg import eigvals
+    growth = float(np.max(np.real(eigvals(J))))
+    return float(np.max(np.abs(eigvals(step_matrix(J, lam, h))))) <= max(1.0, math.exp(growth * h)) + 1e-9
+
+
+def probe_states(plant) -> list[np.ndarray]:
+    """States at which :func:`actuator_step` linearises the plant: the initial state, and the same with
+    every propeller thruster at its steady state for its lowest and its highest command.
+
+    The shaft and flow laws are quadratic in the shaft speed and the axial flow (``Q ~ n|n|``,
+    ``d_f |u_p| u_p``, the blade forces ~ V_r^2), so their rates grow with speed and are largest
+    at full command; at rest (the initial state) they vanish.
+    """
+    x0 = np.asarray(plant.default_state(), dtype=float)
+    acts = plant.actuators
+    props = propeller_parts(acts)
+    if not props:
+        return [x0]
+    out = [x0]
+    for side in (0, 1):
+        xa = []
+        for b in getattr(acts, "parts", (acts,)):
+            if any(b is q for q in props):
+                lim = np.asarray(b.input_limits, dtype=float)
+                xa.append(np.tile(np.asarray(b.steady_state(float(lim[0, side])), dtype=float), len(b.names)))
+            else:
+                xa.append(np.asarray(b.initial_state(), dtype=float))
+        x = x0.copy()
+        x[plant.slices[1]] = np.concatenate(xa)
+        out.append(x)
+    return out
+
+
+def actuator_step(plant, setpoint, cap: float) -> float:
+    """The largest step [s] (at most ``cap``) on which ETDRK4 is stable for this plant's own dynamics.
+
+    The exact part (:func:`exact_rates`) takes the electrical and flow-damping rates; what is left
+    (the shaft's load and friction, the axial flow's quadratic damping and the blade forces, the
+    shaft-speed loop, the couplings between current, speed and flow) is integrated explicitly.
+    Rule: the plant is linearised (the compiled forward-difference Jacobian,
+    :func:`rda_core.jit.plant_jacobian`) at :func:`probe_states`; candidate steps
+    ``cap / STEP_MARGIN * 0.8^k`` are tried from the largest, and the first on which one step
+    grows no mode faster than the exact flow does at every probe (:func:`is_stable`) is kept,
+    times :data:`STEP_MARGIN` (the margin of the damping rule).  RRC ROV II's ``axial_flow``
+    thrusters under the combined controller: flow and shaft modes at -140 1/s at full command
+    (RK4 alone would be stable below 2.78 / 140 = 0.020 s), step 0.013 s.
+
+    With propeller thrusters the step is also at most :data:`PROPELLER_CAP`: their limits (current,
+    torque, power, supply) switch the loops on and off, and across each switch a fixed step is only
+    first-order accurate (measured on RRC ROV II, 30 s of the paper's scenario, ``ambient_flow``
+    under power control: 1.4e-3 m from the adaptive run at 0.1 s, 1.9e-4 m at 0.05 s).  A plant
+    with no propeller thrusters returns ``cap`` without linearising.
+    """
+    probes = probe_states(plant)
+    if len(probes) == 1:
+        return cap
+    cap = min(cap, PROPELLER_CAP)
+    jac = plant.jacobian_kernel()
+    r = np.asarray(setpoint, dtype=float).reshape(-1)
+    lam = exact_rates(plant)
+    Js = [jac(0.0, x, r) for x in probes]
+    h = cap / STEP_MARGIN
+    while h > 1e-6:
+        if all(is_stable(J, lam, h) for J in Js):
+            return min(cap, STEP_MARGIN * h)
+        h *= _STEP_RATIO
+    raise SimulationError("batched run: no stable step above 1 us for the thrusters' dynamics")
+
+
+def batch_plant(vehicle, controller, actuators="default"):
+    """The plant a batched run integrates: ``rda.build_plant``'s (with the vehicle's thruster controller)."""
+    from rda_core.simulation import build_plant
+    return build_plant(vehicle, controller, actuators)
 
 
 def simulate_batch(samples, controller, t_final: float, setpoint, dt: float | None = None, n_points: int = 201,
@@ -198,12 +335,11 @@ def simulate_batch(samples, controller, t_final: float, setpoint, dt: float | No
     BatchResult
     """
     veh = samples.vehicle
-    acts = veh.default_actuators() if actuators == "default" else actuators
     eta_d = np.asarray(setpoint, dtype=float).reshape(6)
     P = samples.parameters(eta_d)
-    plant = Plant(UncertainVehicle(veh, P[0]), actuators=acts, controller=controller)
+    plant = batch_plant(UncertainVehicle(veh, P[0]), controller, actuators)
     if dt is None:
-        dt = _default_step(samples, plant.stiff_rates, plant)
+        dt = _default_step(samples, plant.stiff_rates, plant, eta_d)
     _, pa, pd, pc = plant.parameters()
     return integrate_rows(plant, (P, pa, pd, pc), eta_d[None, :], t_final, dt, n_points, cancel, progress)
 
@@ -240,7 +376,7 @@ def integrate_rows(plant, parameters: tuple, R, t_final: float, dt: float, n_poi
     t_out = np.linspace(0.0, float(t_final), int(n_points))
     interval = t_out[1] - t_out[0]
     m = max(1, math.ceil(interval / dt - 1e-9))
-    coef = etdrk4_coefficients(plant.stiff_rates, interval / m)
+    coef = etdrk4_coefficients(exact_rates(plant), interval / m)
     lim = np.asarray(plant.command_source.input_limits, dtype=float)
     kern = plant.kernels().integrate_batch
     X0 = np.tile(plant.default_state(), (n, 1))

@@ -38,7 +38,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rda_core import arguments as A
-from rda_core.batch_simulation import BatchResult, sample_vehicle, simulate_batch
+from rda_core.batch_simulation import (
+    BatchResult,
+    actuator_step,
+    batch_plant,
+    propeller_parts,
+    sample_vehicle,
+    simulate_batch,
+)
 from rda_core.control import _base as B
 from rda_core.control.metrics import step_metrics_batch
 from rda_core.errors import ConfigurationError
@@ -242,7 +249,7 @@ def _judge(t, X, names, eta_d, dofs, sat, specs, t_final):
     return metrics, passed
 
 
-def default_step(vehicle, bounds: dict | None, actuators="default") -> float:
+def default_step(vehicle, bounds: dict | None, actuators="default", controller=None, setpoint=None) -> float:
     """The batched step [s] for a Monte Carlo over ``bounds``: the same for every chunk of a run.
 
     The nominal linear damping rates ``r_i = (M^-1 D_lin)_ii`` are integrated exactly
@@ -250,6 +257,9 @@ def default_step(vehicle, bounds: dict | None, actuators="default") -> float:
     ``r_i ((1 + h_D) / (1 - h_M) - 1)`` for relative half-widths h_D, h_M of D and M,
     and that residual must stay inside RK4's stability interval (2 / residual keeps a
     margin); at most 0.1 s (0.04 s without an exactly integrated thruster lag).
+    With ``controller`` (and ``setpoint``, eta_d [m, rad]) and propeller thrusters, also at most
+    :func:`rda_core.batch_simulation.actuator_step` of the nominal closed loop (the shaft, flow
+    and thruster-controller dynamics the exact part leaves).
     """
     bounds = dict(DEFAULT_BOUNDS if bounds is None else bounds)
     rates = np.abs(np.diag(np.asarray(vehicle.Minv) @ np.asarray(vehicle.D_lin)))
@@ -259,7 +269,11 @@ def default_step(vehicle, bounds: dict | None, actuators="default") -> float:
     acts = vehicle.default_actuators() if actuators == "default" else actuators
     exact_lag = acts is None or getattr(acts, "stiff_rates", None) is not None
     cap = 0.1 if exact_lag else 0.04
-    return min(cap, 2.0 / residual) if residual > 0 else cap
+    step = min(cap, 2.0 / residual) if residual > 0 else cap
+    if controller is None or not propeller_parts(acts):
+        return step
+    eta_d = np.zeros(6) if setpoint is None else np.asarray(setpoint, dtype=float)
+    return actuator_step(batch_plant(vehicle, controller, actuators), eta_d, step)
 
 
 def _mc_chunk(task):
@@ -380,7 +394,8 @@ def monte_carlo(vehicle, controller, t_final: float = 100.0, n_samples: int = 10
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % 2**63)
     samples = sample(vehicle, n, bounds, seed, per_matrix)          # validates everything, once
-    dt = default_step(vehicle, bounds) if dt is None else A.real("dt", dt, low=0.0, low_open=True, unit="s")
+    dt = default_step(vehicle, bounds, controller=controller, setpoint=eta_d) if dt is None else \
+        A.real("dt", dt, low=0.0, low_open=True, unit="s")
     if chunk_size is None:   # in this process: chunks of 500 so that progress and cancel are honoured
         chunk_size = min(n, 500) if executor is None else E.default_chunk_size(n, executor)
     spans = E.chunks(n, chunk_size)
@@ -481,7 +496,8 @@ def worst_case(vehicle, controller, t_final=100.0, bounds=None, *, setpoint=(0.5
     eta_d = A.array("setpoint", setpoint, shape=(6,))
     dofs = tuple(dofs)
     specs = {"max_overshoot": 10.0, "max_settling": 60.0, "max_saturation": None, **(specs or {})}
-    dt = default_step(vehicle, bounds) if dt is None else A.real("dt", dt, low=0.0, low_open=True, unit="s")
+    dt = default_step(vehicle, bounds, controller=controller, setpoint=eta_d) if dt is None else \
+        A.real("dt", dt, low=0.0, low_open=True, unit="s")
     spans = E.chunks(K, K if chunk_size is None else chunk_size)
     # the corners are explicit draws: every chunk carries its own (a remote worker cannot redraw them)
     tasks = [(vehicle, controller, float(t_final), eta_d, bounds, 0, True, a, b, dt, n_points, specs, dofs, True,

@@ -128,14 +128,11 @@ def scaled_vehicles(vehicle, scales):
 
 def _grid_chunk(task):
     """Rows ``start:stop`` of a grid (module level: picklable for process pools and Dask)."""
-    from rda_core.batch_simulation import UncertainVehicle, integrate_rows
-    from rda_core.model import Plant
+    from rda_core.batch_simulation import UncertainVehicle, batch_plant, integrate_rows
     from rda_core.robustness import _judge
     (vehicle, controllers, rows, t_final, dt, n_points, dofs, specs, start, stop) = task
     PV = np.array([_vehicle_row(vehicle, p["scale"], p["current"]) for p in rows])
-    acts = vehicle.default_actuators()
-    plants = {i: Plant(UncertainVehicle(vehicle, PV[0]), actuators=acts, controller=c)
-              for i, c in enumerate(controllers)}
+    plants = {i: batch_plant(UncertainVehicle(vehicle, PV[0]), c) for i, c in enumerate(controllers)}
     plant = plants[0]
     _, pa, pd, _ = plant.parameters()
     PC = np.array([plants[p["controller"]].controller.parameters() for p in rows])
@@ -197,7 +194,8 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
     ctrls = list(controllers) if controllers is not None else [controller]
     if not ctrls:
         raise ConfigurationError("controllers must hold at least one controller")
-    laws = {c.bind(vehicle, vehicle.default_actuators()).law for c in ctrls}
+    from rda_core.batch_simulation import batch_plant
+    laws = {batch_plant(vehicle, c).controller.law for c in ctrls}
     if len(laws) != 1:
         raise ConfigurationError("controllers of one grid must share one law (use controller.with_gains(...))")
     curs = list(currents) if currents is not None else [None]
@@ -218,7 +216,7 @@ def grid(vehicle, controller, t_final: float = 100.0, *, scales: dict | None = N
     if dt is None:
         spread = {"M": max(abs(f - 1) for f in axes.get("mass", [1.0])),
                   "D": max(abs(f - 1) for f in axes.get("damping", [1.0]))}
-        dt = default_step(vehicle, spread)
+        dt = default_step(vehicle, spread, controller=ctrls[0], setpoint=sps[0])
     n = len(points)
     chunk_size = (n if executor is None else E.default_chunk_size(n, executor)) if chunk_size is None else chunk_size
     spans = E.chunks(n, chunk_size)

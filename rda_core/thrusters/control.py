@@ -156,6 +156,30 @@ class ThrusterController:
     def initial_state(self):
         return np.zeros(len(self.state_names))
 
+    @property
+    def actuator_stiff_rates(self):
+        """The diagonal linear rates [1/s] this controller adds to its thrusters' states (their state order).
+
+        Closing a loop around a thruster state changes that state's own linear rate, which the
+        thruster block cannot declare: the current loop ``V = R i_c + K_b omega + K_ci (i_c - i)``
+        makes ``L di/dt = (R + K_ci)(i_c - i)``, i.e. adds ``-K_ci / L`` to the current's ``-R / L``
+        (about -3,000 1/s in all with the RRC ROV II set); the shaft-speed PI adds ``-beta Kp`` on
+        the one-state shaft's n (``n' = beta Q_m``) and ``-K_m Kp / tau_m`` on the motor lag's n.
+        Valid while no limit is active (a clipped command removes the loop's term: the batched
+        integrator's exact part then overestimates the rate, which ETDRK4 tolerates, see
+        :func:`rda_core.batch_simulation.exact_rates`).  Zero elsewhere.
+        """
+        th = self.thrusters
+        rates = np.zeros(len(th.state_names))
+        p = getattr(th, "params", {})
+        if self._kind == 0:
+            rates[self._i::self._stride] = -self.K_ci / p["L"]
+        elif self.mode == "shaft_speed" and self._kind == 1:
+            rates[self._n::self._stride] = -p["beta"] * self.Kp
+        elif self.mode == "shaft_speed" and self._kind == 3:
+            rates[self._n::self._stride] = -p["K_m"] * self.Kp / p["tau_m"]
+        return rates
+
     def parameters(self):
         """Parameter vector of :func:`rda_core.laws.propellers.control_one` (layout documented there)."""
         R, kt, kb, kf, km = self._motor

@@ -200,6 +200,11 @@ class MixedDrive:
     def __repr__(self):
         return f"<MixedDrive {self.mode!r} for {self.thrusters!r}>"
 
+    @property
+    def actuator_stiff_rates(self):
+        """The parts' :attr:`ThrusterController.actuator_stiff_rates` [1/s], in the thrusters' state order."""
+        return np.concatenate([np.asarray(c.actuator_stiff_rates, dtype=float) for c in self.parts])
+
     def initial_state(self):
         return np.zeros(len(self.state_names))
 
