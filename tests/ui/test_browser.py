@@ -6,7 +6,7 @@ import time
 
 import pytest
 from serving import ARTIFACTS
-from waiting import settle
+from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
 
@@ -24,13 +24,13 @@ def source_data(page, columns=("t", "x", "z")):
         " return out }", [list(columns)])
 
 
-def wait_rows(page, n, timeout=30_000):
+def wait_rows(page, n, timeout=EVENT_TIMEOUT_MS):
     page.wait_for_function(
         "(n) => { const d = Bokeh.documents[0]; const s = d && d.get_model_by_name('rda-results');"
         " return s !== null && s.data.t !== undefined && s.data.t.length === n }", arg=n, timeout=timeout)
 
 
-def wait_run(page, runs, timeout=60_000):
+def wait_run(page, runs, timeout=EVENT_TIMEOUT_MS):
     page.locator(f".rda-run-summary[data-runs='{runs}']").wait_for(timeout=timeout)
 
 
@@ -71,7 +71,7 @@ def test_pages_navigation_and_screenshots(open_app, app_server):
     from rda_app.pages import PAGES
     for spec in PAGES[1:]:
         nav.get_by_role("button", name=spec.title, exact=True).click()
-        page.wait_for_url(f"**/app?page={spec.slug}", timeout=60_000)
+        page.wait_for_url(f"**/app?page={spec.slug}", timeout=EVENT_TIMEOUT_MS)
         settle(page)
         shot(page, f"page-{spec.slug}")
     page.get_by_text("Software for modelling and simulation of a remotely-operated vehicle (ROV)").wait_for()
@@ -112,7 +112,7 @@ def test_paper_preset_run_plots_and_csv(open_app, perf, tmp_path):
     download_button = page.get_by_role("button", name="Download CSV")
     page.wait_for_function("() => true")
     page.locator(".rda-download").locator("button, a").first.wait_for()
-    with page.expect_download(timeout=30_000) as info:
+    with page.expect_download(timeout=EVENT_TIMEOUT_MS) as info:
         download_button.click()
     path = tmp_path / "run.csv"
     info.value.save_as(path)
@@ -135,13 +135,13 @@ def test_bad_vehicle_file_and_bad_field(open_app, tmp_path):
     path.write_text(bad, encoding="utf-8")
     page.locator("input[type=file]").set_input_files(str(path))
     alert = page.locator(".rda-upload-error")
-    alert.get_by_text("rigid_body.mass").wait_for(timeout=15_000)
+    alert.get_by_text("rigid_body.mass").wait_for(timeout=EVENT_TIMEOUT_MS)
     alert.get_by_text("must be > 0").wait_for()
     shot(page, "simulate-bad-upload")
     # a bad field: named in the message, the results stay
     fill(page, "Duration [s]", "0")
     click(page, "Run")
-    page.locator(".rda-run-error").get_by_text("Duration").wait_for(timeout=15_000)
+    page.locator(".rda-run-error").get_by_text("Duration").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "Traceback" not in page.content()
     assert source_data(page, ("t", "u", "c_T1")) == before
 
@@ -178,9 +178,9 @@ def test_cancel_keeps_page_and_other_sessions_live(open_app, perf):
     # the other session runs while A computes
     t0 = time.perf_counter()
     click(b, "Run")
-    wait_run(b, 1, timeout=30_000)
+    wait_run(b, 1, timeout=EVENT_TIMEOUT_MS)
     perf["other session's run while a long run is in progress"] = time.perf_counter() - t0
     # A's page is live: navigate away and back, then cancel
     click(a, "Cancel")
-    a.locator(".rda-run-error").get_by_text("Cancelled").wait_for(timeout=15_000)
+    a.locator(".rda-run-error").get_by_text("Cancelled").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert a.get_by_role("button", name="Run", exact=True).is_enabled()

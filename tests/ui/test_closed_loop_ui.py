@@ -5,7 +5,7 @@ import time
 import pytest
 from test_browser import click, source_data, wait_run
 from test_vehicles_analysis_ui import choose_vehicle
-from waiting import settle
+from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
 
@@ -38,9 +38,9 @@ def test_bluerov2_pid_reaches_set_point_on_simulate(open_app, perf):
 def test_tuner_offers_lqr_for_the_dsrv(open_app):
     """The DSRV takes only LQR: it is chosen with a note, the plots show the depth response only."""
     page = open_app("?page=tuner")
-    page.locator(".rda-tuner-summary").wait_for(state="attached", timeout=60_000)
+    page.locator(".rda-tuner-summary").wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
     choose_vehicle(page, "dsrv")
-    page.locator(".rda-tuner-summary").filter(has_text="DSRV, LQR").wait_for(state="attached", timeout=60_000)
+    page.locator(".rda-tuner-summary").filter(has_text="DSRV, LQR").wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
     settle(page)
     assert page.get_by_label("Controller", exact=True).input_value() == "LQR"
     assert page.locator(".rda-tuner-choice").get_by_text("PID does not apply to DSRV", exact=False).is_visible()

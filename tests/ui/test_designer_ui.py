@@ -7,6 +7,7 @@ Uses the shared ``open_app`` fixture (tests/ui/conftest.py): the README's
 import re
 
 import pytest
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core.design as rd
 
@@ -17,7 +18,7 @@ pytestmark = pytest.mark.browser
 def designer(open_app):
     page = open_app("?page=designer")
     page.set_viewport_size({"width": 1600, "height": 1400})
-    page.wait_for_selector(".rda-design-mass", timeout=90_000)
+    page.wait_for_selector(".rda-design-mass", timeout=EVENT_TIMEOUT_MS)
     return page
 
 
@@ -37,7 +38,7 @@ def test_edit_mass_changes_cg_and_inertia(designer):
     comps[1] = comps[1].replace(mass=40.0)
     expected = rd.calculate(rd.rrc_rov2_design().replace(components=tuple(comps)))
     expect = pytest.importorskip("playwright.sync_api").expect
-    expect(designer.locator(".rda-design-mass")).to_have_text(f"{expected.mass.mass:.5g} kg", timeout=20_000)
+    expect(designer.locator(".rda-design-mass")).to_have_text(f"{expected.mass.mass:.5g} kg", timeout=EVENT_TIMEOUT_MS)
     assert designer.inner_text(".rda-design-cg") != cg0
     assert designer.inner_text(".rda-design-inertia") != inertia0
     assert f"{expected.mass.inertia[0, 0]:.5g}" in designer.inner_text(".rda-design-inertia")
@@ -47,13 +48,13 @@ def test_invalid_edit_shows_component_and_field(designer):
     _edit_cell(designer, 3, "length", 0)                     # float port
     expect = pytest.importorskip("playwright.sync_api").expect
     expect(designer.locator(".rda-designer-error").last).to_contain_text(
-        "component 'float port'.length: must be > 0", timeout=20_000)
+        "component 'float port'.length: must be > 0", timeout=EVENT_TIMEOUT_MS)
 
 
 def test_tether_fit(designer):
     designer.locator(".rda-tether-run button").click()
     result = designer.locator(".rda-tether-result")
-    result.wait_for(timeout=60_000)
+    result.wait_for(timeout=EVENT_TIMEOUT_MS)
     solved = int(result.get_attribute("data-solved"))
     assert solved > 10
     assert re.search(r"R² \(horizontal\) = 0\.99\d+", result.inner_text())

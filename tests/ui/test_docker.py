@@ -24,6 +24,7 @@ import urllib.request
 import dockerfile
 import pytest
 from serving import ARTIFACTS, REPO, Server, free_port, panel_executable, quick_start_argv
+from waiting import EVENT_TIMEOUT_MS
 
 DOCKERFILE = REPO / "Dockerfile"
 CONSTRAINTS = REPO / "docker" / "constraints.txt"
@@ -237,7 +238,7 @@ def test_cmd_app_renders_in_the_browser(cmd_server, browser):
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     try:
         with page.expect_console_message(lambda m: "Websocket connection 0 is now open" in m.text,
-                                         timeout=60_000):
+                                         timeout=EVENT_TIMEOUT_MS):
             page.goto(cmd_server.url)
         page.get_by_role("button", name="Run", exact=True).wait_for()
     finally:
@@ -343,7 +344,7 @@ def test_read_only_root_runs_jobs(read_only_server, browser):
     page = context.new_page()
     try:
         with page.expect_console_message(lambda m: "Websocket connection 0 is now open" in m.text,
-                                         timeout=60_000):
+                                         timeout=EVENT_TIMEOUT_MS):
             page.goto(read_only_server.url + "app")
         page.get_by_role("button", name="Run", exact=True).click()
         page.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=120_000)

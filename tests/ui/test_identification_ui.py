@@ -8,6 +8,7 @@ browser's Bokeh source ``rda-ident-bode``), never fixed sleeps.
 import numpy as np
 import pytest
 from test_browser import shot
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 
@@ -35,7 +36,7 @@ def short_sweep(page, runs):
     page.locator(f".rda-ident-summary[data-runs='{runs}']").wait_for(timeout=180_000)
     page.wait_for_function("(n) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-bode');"
                            " return s && s.data.w && s.data.w.length === n }", arg=SHORT[".rda-ident-nw"],
-                           timeout=60_000)
+                           timeout=EVENT_TIMEOUT_MS)
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
@@ -43,7 +44,7 @@ def short_sweep(page, runs):
 def ident(open_app):
     page = open_app("?page=identification")
     page.set_viewport_size({"width": 1440, "height": 1200})
-    page.locator(".rda-ident-run button").first.wait_for(timeout=90_000)
+    page.locator(".rda-ident-run button").first.wait_for(timeout=EVENT_TIMEOUT_MS)
     return page
 
 
@@ -63,7 +64,7 @@ def test_short_sweep_plots_the_cores_points(ident):
     enter(page, ".rda-ident-amplitude", 0)
     page.locator(".rda-ident-run button").first.click()
     page.locator(".rda-ident-error").get_by_text("Amplitude (input unit): must be > 0", exact=False).wait_for(
-        timeout=30_000)
+        timeout=EVENT_TIMEOUT_MS)
     assert page.locator(".rda-ident-summary[data-runs='1']").count() == 1
 
 
@@ -93,16 +94,16 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
     fit = rda.identification.fit_damping(rda.identification.damping_runs(rov, "u"), dof="u")
     page.wait_for_function("(n) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-residuals');"
                            " return s && s.data.residual && s.data.residual.length === n }", arg=fit.n_windows,
-                           timeout=60_000)
+                           timeout=EVENT_TIMEOUT_MS)
     np.testing.assert_allclose(residuals(page), fit.residuals, rtol=1e-9, atol=1e-12)
     for text in ("X_uu", "true value", "ci95 low"):
-        page.locator(".rda-ident-damping-table").get_by_text(text, exact=True).first.wait_for(timeout=30_000)
+        page.locator(".rda-ident-damping-table").get_by_text(text, exact=True).first.wait_for(timeout=EVENT_TIMEOUT_MS)
     # a CSV with a script for a column name: a message naming the missing column, the script shown as text
     path = tmp_path / "hostile.csv"
     path.write_text("t [s],<img src=x onerror=alert(1)>,X [N]\n0,0,1\n0.1,0,1\n", encoding="utf-8")
     page.locator(".rda-ident-dsource select").first.select_option(label="Uploaded CSV log")
     page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(path))
-    page.locator(".rda-ident-upload-status").get_by_text("hostile.csv", exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-ident-upload-status").get_by_text("hostile.csv", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     page.locator(".rda-ident-damping-run button").first.click()
     page.locator(".rda-ident-damping-error").get_by_text("no column 'u'", exact=False).wait_for(timeout=120_000)
     assert page.locator("img[src=x]").count() == 0
@@ -112,7 +113,7 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
     big.write_text("t,u,X\n" + "0,0,0\n" * 60_000, encoding="utf-8")
     page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(big))
     page.locator(".rda-ident-upload-status").get_by_text("logged runs are limited to", exact=False).wait_for(
-        timeout=30_000)
+        timeout=EVENT_TIMEOUT_MS)
 
 
 @pytest.mark.parametrize("width", [1280, 1920])
@@ -129,11 +130,11 @@ def test_saturation_shows_its_describing_function(ident):
     page.get_by_text("Measurement, distortion, fit", exact=True).first.click()
     for css, value in {".rda-ident-sat": 2.0, ".rda-ident-repeats": 3, ".rda-ident-noise": 1e-4,
                        ".rda-ident-npoles": 1}.items():
-        page.locator(f"{css} input").first.wait_for(timeout=30_000)
+        page.locator(f"{css} input").first.wait_for(timeout=EVENT_TIMEOUT_MS)
         enter(page, css, value)
     short_sweep(page, 1)
     N = rda.identification.saturation_df(5.0, 2.0)
-    page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     np.testing.assert_allclose(column(page, "gp"), np.array(column(page, "gl")) + 20 * np.log10(N), atol=1e-9)
     assert np.all(np.array(column(page, "ghi")) > np.array(column(page, "gm")))
     assert np.all(np.isfinite(column(page, "gf")))

@@ -19,7 +19,7 @@ import pathlib
 
 import pytest
 from serving import ARTIFACTS
-from waiting import open_tab, settle
+from waiting import EVENT_TIMEOUT_MS, open_tab, settle
 
 from rda_app.pages import PAGES
 
@@ -67,7 +67,7 @@ def test_page_fits(open_app, slug, width, height):
         settle(page)
         page.get_by_role("button", name=button, exact=True).click()
     if slug in READY:
-        page.locator(READY[slug]).first.wait_for(state="attached", timeout=60_000)
+        page.locator(READY[slug]).first.wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
     shots = ARTIFACTS / "layout"
     shots.mkdir(parents=True, exist_ok=True)
     problems = []

@@ -114,14 +114,14 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     page.get_by_role("button", name="Run", exact=True).wait_for()
     # a file with script in every string field
     upload(page, "evil.toml", evil_toml())
-    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=30_000)
+    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=EVENT_TIMEOUT_MS)
     info = page.locator(".rda-vehicle-info")
     info.get_by_text("<script>top[1]=2</script>", exact=False).wait_for()
     info.get_by_text("[x](javascript:alert(5))", exact=False).wait_for()  # Markdown not rendered
     page.locator(".rda-command-label").get_by_text("c_}<img/src=x/onerror=alert(2)>{", exact=False).wait_for()
     click(page, "Run")
     summary = page.locator(".rda-run-summary[data-runs='1']")
-    summary.wait_for(timeout=60_000)
+    summary.wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "<script>top[1]=2</script>" in summary.inner_text()
     page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-results');"
                            " return s !== null && s.data['F_<svg/onload=alert(3)>'] !== undefined }")
@@ -131,11 +131,11 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     # a rejected value that carries script: quoted in the message, as text
     upload(page, "rejected.toml", rejected_value_toml())
     alert = page.locator(".rda-upload-error")
-    alert.get_by_text("rigid_body.mass", exact=False).wait_for(timeout=30_000)
+    alert.get_by_text("rigid_body.mass", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     alert.get_by_text("<img src=x", exact=False).wait_for()
     # a file whose name is markup
     upload(page, FILE_NAME_PAYLOAD, rrc_text())
-    page.locator(".rda-upload-status").get_by_text(f"Loaded {FILE_NAME_PAYLOAD}").wait_for(timeout=30_000)
+    page.locator(".rda-upload-status").get_by_text(f"Loaded {FILE_NAME_PAYLOAD}").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert_no_script(page, dialogs)
     screenshots(page, "safety-simulate-file-name")
     # the designer's vehicle name, opened in Simulate
@@ -146,17 +146,17 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     name_box.press("Enter")
     page.locator(".rda-designer-results").wait_for()
     click(page, "Open in Simulate")
-    page.wait_for_url("**/app?page=simulate", timeout=20_000)
-    page.locator(".rda-vehicle-info").get_by_text(PAYLOAD + " designed", exact=False).wait_for(timeout=20_000)
+    page.wait_for_url("**/app?page=simulate", timeout=EVENT_TIMEOUT_MS)
+    page.locator(".rda-vehicle-info").get_by_text(PAYLOAD + " designed", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     click(page, "Run")
-    page.locator(".rda-run-summary[data-runs='2']").wait_for(timeout=60_000)
+    page.locator(".rda-run-summary[data-runs='2']").wait_for(timeout=EVENT_TIMEOUT_MS)
     hover_figures(page)
     assert_no_script(page, dialogs)
     # every page
     from rda_app.pages import PAGES
     for spec in PAGES:
         nav.get_by_role("button", name=spec.title, exact=True).click()
-        page.wait_for_url(f"**/app?page={spec.slug}", timeout=20_000)
+        page.wait_for_url(f"**/app?page={spec.slug}", timeout=EVENT_TIMEOUT_MS)
         page.locator(".rda-nav").wait_for()
         assert_no_script(page, dialogs)
     nav.get_by_role("button", name="Vehicle designer", exact=True).click()
@@ -171,9 +171,9 @@ def test_script_in_vehicle_files_on_other_pages(guarded, slug, error_css):
     page, dialogs = guarded(f"?page={slug}")
     page.locator("input[type=file]").wait_for()
     upload(page, "evil.toml", evil_toml())
-    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=30_000)
+    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=EVENT_TIMEOUT_MS)
     upload(page, "rejected.toml", rejected_value_toml())
-    page.locator(error_css).get_by_text("rigid_body.mass", exact=False).wait_for(timeout=30_000)
+    page.locator(error_css).get_by_text("rigid_body.mass", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     hover_figures(page)
     assert_no_script(page, dialogs)
 
@@ -186,14 +186,14 @@ def test_analysis_report_of_a_hostile_file_runs_no_script(guarded, tmp_path):
     page, dialogs = guarded("?page=analysis")
     page.locator("input[type=file]").wait_for()
     upload(page, "evil.toml", evil_toml())
-    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=30_000)
+    page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=EVENT_TIMEOUT_MS)
     click(page, "Analyse")
     summary = page.locator(".rda-analysis-summary[data-runs='1']")
-    summary.wait_for(timeout=90_000)
+    summary.wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "c_}<img/src=x/onerror=alert(2)>{" in summary.inner_text()
     hover_figures(page)
     assert_no_script(page, dialogs)
-    with page.expect_download(timeout=90_000) as info:
+    with page.expect_download(timeout=EVENT_TIMEOUT_MS) as info:
         page.get_by_role("button", name="Download HTML report").click()
     path = tmp_path / "report.html"
     info.value.save_as(path)
@@ -201,7 +201,7 @@ def test_analysis_report_of_a_hostile_file_runs_no_script(guarded, tmp_path):
     report_dialogs = []
     report.on("dialog", lambda d: (report_dialogs.append(d.message), d.dismiss()))
     report.goto(path.as_uri())
-    report.get_by_text("RDA analysis: " + PAYLOAD, exact=False).wait_for(timeout=60_000)
+    report.get_by_text("RDA analysis: " + PAYLOAD, exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     report.get_by_text("c_}<img/src=x/onerror=alert(2)>{", exact=False).first.wait_for()
     hover_figures(report)
     assert_no_script(report, report_dialogs)
@@ -234,7 +234,7 @@ def test_fast_vehicle_switches_right_after_load_then_run(guarded, app_server):
         }
     }""", [LIBRARY[n] for n in order])
     click(page, "Run")
-    page.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=90_000)
+    page.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     expected = expected_default_run(order[-1])
     got = page.evaluate("(cols) => { const s = Bokeh.documents[0].get_model_by_name('rda-results');"
                         " const o = {}; for (const c of cols) o[c] = Array.from(s.data[c]); return o }",
@@ -247,7 +247,7 @@ def test_fast_vehicle_switches_right_after_load_then_run(guarded, app_server):
     select.select_option(label=LIBRARY["dsrv"])
     page.locator(".rda-vehicle-info").get_by_text("DSRV", exact=False).first.wait_for()
     click(page, "Run")
-    page.locator(".rda-run-summary[data-runs='2']").wait_for(timeout=90_000)
+    page.locator(".rda-run-summary[data-runs='2']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "DSRV" in page.locator(".rda-run-summary").inner_text()
     assert app_server.log().count("Traceback") == log_before, app_server.log()[-4000:]
     assert_no_script(page, dialogs)
@@ -271,10 +271,10 @@ def test_upload_limit_and_other_sessions_stay_served(guarded, perf):
     a.get_by_role("button", name="Run", exact=True).wait_for()
     # too large: refused in the browser, never sent; the page keeps its vehicle and its websocket
     upload(a, "huge.toml", rrc_text() + "#" * (MAX_UPLOAD_BYTES + 1) + "\n")
-    a.locator(".rda-upload-error").get_by_text("too large", exact=False).wait_for(timeout=15_000)
+    a.locator(".rda-upload-error").get_by_text("too large", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     a.locator(".rda-upload-error").get_by_text("huge.toml", exact=False).wait_for()
     click(a, "Run")
-    a.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=60_000)
+    a.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "RRC ROV II" in a.locator(".rda-run-summary").inner_text()
     # files just under the limit, checked while session B keeps asking the server something light
     # (a bad duration, answered with a message naming it)
@@ -291,7 +291,7 @@ def test_upload_limit_and_other_sessions_stay_served(guarded, perf):
         click(b, "Run")
         shown[0] += 1
         b.locator(f".rda-run-error [data-shown='{shown[0]}']").get_by_text("Duration", exact=False).wait_for(
-            timeout=10_000)
+            timeout=EVENT_TIMEOUT_MS)
         return time.perf_counter() - t0
     baseline = [round_trip(k) for k in range(3)]
     latencies = []
@@ -302,7 +302,7 @@ def test_upload_limit_and_other_sessions_stay_served(guarded, perf):
         latencies.append(round_trip(10 + k))
         # A's page says what happened to each file: used, or why not
         outcome = a.locator(".rda-upload-status, .rda-upload-error").get_by_text(f"big{k}.toml", exact=False)
-        outcome.first.wait_for(timeout=30_000)
+        outcome.first.wait_for(timeout=EVENT_TIMEOUT_MS)
     perf["other session's round trip, no upload (max of 3)"] = max(baseline)
     perf["other session's round trip while a 250 KiB upload is checked (max of 4)"] = max(latencies)
     # the figure (target 1 s) is reported in test-artifacts/perf.txt; on a machine loaded by other work a

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from test_browser import shot
 from test_pipeline_ui import column, wait_frames
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 
@@ -28,17 +29,17 @@ def add_run(page, controller, n):
 def test_scope_compares_runs_and_refuses_hostile_files(open_app, tmp_path):
     page = open_app("?page=scope")
     page.set_viewport_size({"width": 1440, "height": 1200})
-    page.locator(".rda-scope-add-run").first.wait_for(timeout=60_000)
+    page.locator(".rda-scope-add-run").first.wait_for(timeout=EVENT_TIMEOUT_MS)
     add_run(page, "NonlinearPID", 1)
     add_run(page, "PIDSlidingMode", 2)
     hostile = tmp_path / "hostile.csv"
     hostile.write_text("t [s],<img src=x onerror=alert(1)> [m]\n0,0\n1,1\n", encoding="utf-8")
     page.locator(".rda-scope-upload input[type=file]").first.set_input_files(str(hostile))
-    page.locator(".rda-scope-upload-error").get_by_text("no eta columns", exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-scope-upload-error").get_by_text("no eta columns", exact=False).wait_for()
     big = tmp_path / "big.csv"
     big.write_text("t [s],x [m]\n" + "0,0\n" * 100_000, encoding="utf-8")
     page.locator(".rda-scope-upload input[type=file]").first.set_input_files(str(big))
-    page.locator(".rda-scope-upload-error").get_by_text("too large", exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-scope-upload-error").get_by_text("too large", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     page.locator(".rda-scope-runlist[data-count='2']").wait_for()
     page.locator(".rda-scope-compare-run button").first.click()
     page.locator(".rda-scope-summary[data-comparisons='1']").wait_for(timeout=120_000)

@@ -17,6 +17,7 @@ import weakref
 import dockerfile
 import pytest
 from serving import ARTIFACTS, REPO, Server, free_port, job_workers
+from waiting import EVENT_TIMEOUT_MS
 
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
@@ -178,7 +179,7 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, 
             context = browser.new_context()
             page = context.new_page()
             with page.expect_console_message(lambda m: "Websocket connection 0 is now open" in m.text,
-                                             timeout=60_000):
+                                             timeout=EVENT_TIMEOUT_MS):
                 page.goto(server.url + "app?page=simulate")
             box = page.get_by_label("Duration [s]", exact=True)
             box.fill("100000")

@@ -7,7 +7,7 @@ Uses the shared ``open_app`` fixture (tests/ui/conftest.py: fails on console err
 import pytest
 from playwright.sync_api import expect
 from test_browser import click, fill, shot
-from waiting import settle
+from waiting import EVENT_TIMEOUT_MS, settle
 
 pytestmark = pytest.mark.browser
 
@@ -27,7 +27,7 @@ def sweeps(open_app):
     def _open():
         page = open_app("?page=sweeps")
         page.set_viewport_size({"width": 1440, "height": 1200})
-        page.locator(".rda-sweeps-summary").wait_for(timeout=90_000)
+        page.locator(".rda-sweeps-summary").wait_for(timeout=EVENT_TIMEOUT_MS)
         settle(page)
         return page
     return _open
@@ -76,7 +76,7 @@ def test_cancel_keeps_the_chunks_that_arrived(sweeps):
     click(page, "Run sweep")
     page.locator(".rda-sweeps-summary[data-chunks='1']").wait_for(timeout=120_000)
     click(page, "Cancel")
-    expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=60_000)
+    expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=EVENT_TIMEOUT_MS)
     n = summary(page)["n"]
     assert 0 < n < 10000
     expect(page.locator(".rda-sweeps-error")).to_contain_text("cancelled")

@@ -8,6 +8,7 @@ status line's ``data-runs``), never fixed sleeps.
 import numpy as np
 import pytest
 from test_browser import shot
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 
@@ -19,11 +20,11 @@ def column(page, col, name="rda-thrusters-response"):
                          " return s && s.data[col] ? Array.from(s.data[col]) : null }", [name, col])
 
 
-def wait_runs(page, n, timeout=90_000):
+def wait_runs(page, n, timeout=EVENT_TIMEOUT_MS):
     page.locator(f".rda-thr-status[data-runs='{n}']").wait_for(timeout=timeout)
 
 
-def wait_changed(page, col, before, timeout=30_000):
+def wait_changed(page, col, before, timeout=EVENT_TIMEOUT_MS):
     page.wait_for_function(
         "([col, before]) => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-response');"
         " const v = s && s.data[col]; if (!v || v.length === 0) return false;"
@@ -43,9 +44,9 @@ def enter(page, css, value):
 def thrusters(open_app):
     page = open_app("?page=thrusters")
     page.set_viewport_size({"width": 1440, "height": 1200})
-    wait_runs(page, 1, timeout=90_000)
+    wait_runs(page, 1, timeout=EVENT_TIMEOUT_MS)
     page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-response');"
-                           " return s && s.data.t && s.data.t.length > 0 }", timeout=60_000)
+                           " return s && s.data.t && s.data.t.length > 0 }", timeout=EVENT_TIMEOUT_MS)
     return page
 
 
@@ -66,14 +67,14 @@ def test_step_response_follows_the_command_and_a_bad_value_is_refused(thrusters)
     shown = column(page, "axial_flow__T")
     enter(page, ".rda-thr-param-R", -1)
     alert = page.locator(".rda-thr-error .rda-message")
-    alert.get_by_text("R must be > 0", exact=False).wait_for(timeout=30_000)
+    alert.get_by_text("R must be > 0", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "axial_flow" in alert.inner_text()
-    page.locator(".rda-thr-param-R.rda-invalid").wait_for(timeout=10_000)
-    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=10_000)
+    page.locator(".rda-thr-param-R.rda-invalid").wait_for(timeout=EVENT_TIMEOUT_MS)
+    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert column(page, "axial_flow__T") == shown
     enter(page, ".rda-thr-param-R", 0.5)
     wait_runs(page, 3)
-    page.locator(".rda-thr-param-R.rda-invalid").wait_for(state="detached", timeout=10_000)
+    page.locator(".rda-thr-param-R.rda-invalid").wait_for(state="detached", timeout=EVENT_TIMEOUT_MS)
 
 
 def runs_now(page):
@@ -103,17 +104,17 @@ def test_controller_run_is_the_cores_and_a_bad_ramp_rate_is_refused(thrusters):
     shown = column(page, "axial_flow__T")
     enter(page, ".rda-thr-rate", -5)
     alert = page.locator(".rda-thr-error .rda-message")
-    alert.get_by_text("Ramp rate", exact=False).wait_for(timeout=30_000)
+    alert.get_by_text("Ramp rate", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "above 0" in alert.inner_text()
-    page.locator(".rda-thr-rate.rda-invalid").wait_for(timeout=10_000)
-    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=10_000)
+    page.locator(".rda-thr-rate.rda-invalid").wait_for(timeout=EVENT_TIMEOUT_MS)
+    page.locator(".rda-thr-status[data-refused='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert column(page, "axial_flow__T") == shown
     enter(page, ".rda-thr-rate", 100)
     wait_runs(page, n + 3)
-    page.locator(".rda-thr-rate.rda-invalid").wait_for(state="detached", timeout=10_000)
+    page.locator(".rda-thr-rate.rda-invalid").wait_for(state="detached", timeout=EVENT_TIMEOUT_MS)
     # the tracking table is on its tab
     page.locator(".bk-tab", has_text="Thrust tracking").first.click()
-    page.locator("table.rda-thr-tracking tr[data-mode='power']").first.wait_for(timeout=60_000)
+    page.locator("table.rda-thr-tracking tr[data-mode='power']").first.wait_for(timeout=EVENT_TIMEOUT_MS)
 
 
 @pytest.mark.parametrize("width", [1280, 1440, 1920])
@@ -123,10 +124,10 @@ def test_screenshots(thrusters, width):
     shot(page, f"thrusters-{width}")
     page.locator(".bk-tab", has_text="Steady thrust").first.click()
     page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
-                           " return s && s.data.u_a && s.data.u_a.length > 0 }", timeout=60_000)
+                           " return s && s.data.u_a && s.data.u_a.length > 0 }", timeout=EVENT_TIMEOUT_MS)
     shot(page, f"thrusters-steady-{width}")
     page.locator(".bk-tab", has_text="Thrust tracking").first.click()
-    page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for(timeout=60_000)
+    page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for(timeout=EVENT_TIMEOUT_MS)
     shot(page, f"thrusters-tracking-{width}")
     page.locator(".bk-tab", has_text="Response").first.click()
     n = runs_now(page)
@@ -147,9 +148,9 @@ def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
     button.scroll_into_view_if_needed()
     page.screenshot(path=str(shot.__globals__["ARTIFACTS"] / "thrusters-use-on-vehicle.png"))
     button.click()
-    page.wait_for_url("**/app?page=simulate", timeout=30_000)
+    page.wait_for_url("**/app?page=simulate", timeout=EVENT_TIMEOUT_MS)
     title = "RRC ROV II (Ambient flow (Fossen-Blanke))"
-    page.locator(".rda-vehicle-info").get_by_text(title, exact=False).wait_for(timeout=30_000)
+    page.locator(".rda-vehicle-info").get_by_text(title, exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     page.get_by_role("button", name="Closed loop", exact=True).click()
     summary = page.locator(".rda-run-summary")
     before = int(summary.first.get_attribute("data-runs")) if summary.count() else 0

@@ -4,7 +4,7 @@ import time
 
 import pytest
 from test_browser import click, shot, wait_run
-from waiting import settle
+from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
 
@@ -39,7 +39,7 @@ def test_analysis_dashboard_for_every_vehicle_and_report(open_app, perf, tmp_pat
         settle(page)
         t0 = time.perf_counter()
         click(page, "Analyse")
-        page.locator(f".rda-analysis-summary[data-runs='{k}']").wait_for(timeout=60_000)
+        page.locator(f".rda-analysis-summary[data-runs='{k}']").wait_for(timeout=EVENT_TIMEOUT_MS)
         page.locator(".rda-explain").first.wait_for()
         if name == "rrc_rov2":
             perf["click Analyse (RRC ROV II + thrusters) -> dashboard shown"] = time.perf_counter() - t0
@@ -50,13 +50,13 @@ def test_analysis_dashboard_for_every_vehicle_and_report(open_app, perf, tmp_pat
     shot(page, "analysis-dashboard")
     for tab, text in (("Frequency response", "Singular values of G(j omega)"), ("Coupling", "Gershgorin bands")):
         page.locator(".bk-tab", has_text=tab).click()
-        page.get_by_text(text).first.wait_for(timeout=30_000)
+        page.get_by_text(text).first.wait_for(timeout=EVENT_TIMEOUT_MS)
         shot(page, "analysis-" + tab.split()[0].lower())
     button = page.get_by_role("button", name="Download HTML report")
     page.wait_for_function("() => true")
     page.locator(".rda-report").locator("button, a").first.wait_for()
     assert button.is_enabled()
-    with page.expect_download(timeout=90_000) as info:
+    with page.expect_download(timeout=EVENT_TIMEOUT_MS) as info:
         button.click()
     path = tmp_path / "report.html"
     info.value.save_as(path)

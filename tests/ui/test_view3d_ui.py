@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from test_pipeline_ui import enter, wait_frames, wait_pipe_length, wait_runs
 from test_pipeline_ui import pipeline as pipeline_page
+from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 from rda_app.components.view3d_data import shown_indices
@@ -45,7 +46,7 @@ def test_view3d_draws_the_runs_trajectory_and_attitude(pipeline):
     page.locator(".rda-pipeline-run button").first.click()
     wait_runs(page, 1)
     view = page.locator(".rda-view3d[data-serial='1']")
-    view.wait_for(timeout=30_000)
+    view.wait_for(timeout=EVENT_TIMEOUT_MS)
     wait_frames(page)
     got = view.evaluate(READ)
     rov = rda.vehicles.load("rrc_rov2")
@@ -65,7 +66,7 @@ def test_view3d_draws_the_runs_trajectory_and_attitude(pipeline):
     # the slider poses the vehicle at a sample: position and attitude are the run's there (P R(phi, theta, psi))
     i = len(res.t) // 2
     view.locator(".rda-view3d-time").fill(str(i))
-    page.locator(f".rda-view3d[data-index='{i}']").wait_for(timeout=10_000)
+    page.locator(f".rda-view3d[data-index='{i}']").wait_for(timeout=EVENT_TIMEOUT_MS)
     got = view.evaluate(READ)
     M = np.asarray(got["matrix"]).reshape(4, 4).T
     phi, theta, psi = res.eta[i, 3:]
@@ -75,5 +76,5 @@ def test_view3d_draws_the_runs_trajectory_and_attitude(pipeline):
     assert f"{res.t[i]:.1f} s" in view.locator(".rda-view3d-clock").inner_text()
     # Play advances the vehicle along the run
     view.locator(".rda-view3d-play").click()
-    page.locator(f".rda-view3d:not([data-index='{i}'])").wait_for(timeout=10_000)
+    page.locator(f".rda-view3d:not([data-index='{i}'])").wait_for(timeout=EVENT_TIMEOUT_MS)
     view.locator(".rda-view3d-play").click()
