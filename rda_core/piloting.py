@@ -457,17 +457,27 @@ class RealTimeClock:
         self._start, self._done = now, 0
         self._history = deque()
 
-    def due(self, now):
-        """Ticks to run at wall-clock time ``now`` [s] (0 .. max_catch_up); counts them as run."""
+    def due(self, now, early=False):
+        """Ticks to run at wall-clock time ``now`` [s] (0 .. max_catch_up); counts them as run.
+
+        ``early=True`` (a new demand, to be answered at once rather than at the
+        next tick): when no tick is due, the next one is run now, ahead of the
+        wall clock by less than a tick; it is then not run again when its time
+        comes, and at most one tick is ever run ahead.
+        """
         if self._start is None:
             self._start = now
         n = int((now - self._start) / self.tick + 1e-6) + 1 - self._done   # 1e-6: not lost to rounding
         if n > self.max_catch_up:          # too late: drop what cannot be caught up
             self._done += n - self.max_catch_up
             n = self.max_catch_up
-        n = max(n, 0)
+        n = max(n, 1 if early and n == 0 else 0)
         self._done += n
         return n
+
+    def next_due(self):
+        """Wall-clock time [s] at which the next tick falls due (None before the first :meth:`due`)."""
+        return None if self._start is None else self._start + self._done * self.tick
 
     def record(self, now, sim_time):
         """Note the simulated time [s] reached at wall-clock time ``now`` [s]."""

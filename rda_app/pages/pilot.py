@@ -14,15 +14,18 @@ and Start is on; it stops for good when the session ends (the tab closes).
 
 import logging
 import math
+import threading
 import time
 
 import panel as pn
 import param
+from panel.io.state import set_curdoc
 
 import rda_core as rda
 from rda_app.components import pipeline_model as pm
 from rda_app.components.errors import describe
 from rda_app.components.pilot_input import KEY_MAP, PilotInput
+from rda_app.components.pilot_loop import TickThread
 from rda_app.components.pilot_plots import ROLLOVER, PilotPlots, heading_deg
 from rda_app.components.text import Message, esc
 from rda_app.document import with_document_lock
@@ -50,6 +53,11 @@ CURRENT_LIMIT = 2.0  # m/s
 #: updates sent to the browser and not yet drawn, at most: beyond, samples wait and go in one update, so a
 #: busy browser gets fresh data, never a growing queue (the simulation keeps real time regardless)
 MAX_IN_FLIGHT = 2
+#: period of the check that the page is still shown and a browser connected [ms] (the stepping has its thread)
+WATCH_PERIOD_MS = 250
+#: the readouts (text) while running: at most every READOUT_PERIOD s of wall-clock time, and when the held DOFs
+#: change (Panel's sync of a parameter costs the server more than a tick's simulation)
+READOUT_PERIOD = 0.2
 KEYS_CSS = """
 .rda-pilot-keys { font-size: 0.85rem; margin: 0; border-collapse: collapse; }
 .rda-pilot-keys td { padding: 1px 8px 1px 0; vertical-align: top; }
@@ -126,7 +134,15 @@ class PilotPage(pn.viewable.Viewer):
         self.scope_choice = pn.widgets.MultiSelect(label="Scope signals (Ctrl+click for several)", size=6,
                                                    sizing_mode="stretch_width",
                                                    css_classes=["rda-pilot-scope-choice"])
-        self._callback = None
+        self._callback = None       # the watch (shown, connected) while running in a server
+        self._thread = None         # the stepping thread (TickThread) while running in a server
+        self._doc = None
+        self._lock = threading.RLock()   # the simulator, the clock, the samples waiting (thread and event loop)
+        self._seq = 0               # the demand number the simulator steps with
+        self._push_queued = False
+        self._now = -math.inf       # wall-clock time [s] of the last tick
+        self._readout_at = -math.inf
+        self._readout_held = ()
         self._pending = []          # samples stepped, not sent yet
         self._frame = 0             # updates sent (the browser acknowledges those drawn: input.acked)
         doc = pn.state.curdoc
@@ -141,7 +157,7 @@ class PilotPage(pn.viewable.Viewer):
             w.param.watch(lambda e: self._assists_changed(), "value")
         self.real_time.param.watch(lambda e: self._real_time_changed(), "value")
         self.input.param.watch(self._on_demand, "demand")
-        self.input.param.watch(lambda e: self._on_acked(), "acked")
+        self.input.on_ack(self._on_acked)
         self.scope_choice.param.watch(lambda e: self._show_scope(), "value")
         if self._flow_control:
             pn.state.on_session_destroyed(self._session_destroyed)
@@ -197,8 +213,9 @@ class PilotPage(pn.viewable.Viewer):
             return
         self.message.clear()
         self.set_running(False)
-        self._pending = []
-        self.sim = sim
+        with self._lock:
+            self._pending = []
+            self.sim = sim
         names = sim.signal_names()
         self.plots.set_signals(names)
         self.plots.set_pipe(sim.pipeline)
@@ -213,44 +230,68 @@ class PilotPage(pn.viewable.Viewer):
 
     # ------------------------------------------------------------------ controls
     def _assists_changed(self):
-        self.sim.set_assists(self._assists())
+        with self._lock:
+            self.sim.set_assists(self._assists())
         self._update_readout()
 
     def _real_time_changed(self):
-        self.sim.set_real_time(self.real_time.value)
-        self.clock.restart(None)
+        with self._lock:
+            self.sim.set_real_time(self.real_time.value)
+            self.clock.restart(None)
 
     def _on_demand(self, event):
-        try:
-            self.sim.set_demand(event.new)
-        except rda.RDAError as exc:
-            self.sim.set_demand([0.0, 0.0, 0.0, 0.0])
-            self.message.show(describe("Pilot input", exc))
+        with self._lock:
+            try:
+                self.sim.set_demand(event.new)
+            except rda.RDAError as exc:
+                self.sim.set_demand([0.0, 0.0, 0.0, 0.0])
+                self.message.show(describe("Pilot input", exc))
+            self._seq = self.input.seq      # the demand and its seq arrive together (PilotInput.command)
+        if self._thread is not None:        # in a server: answer now, not at the next tick
+            self.respond(time.perf_counter())
+
+    def respond(self, now):
+        """A new demand at wall-clock time ``now`` [s]: step it at once and show it.
+
+        One tick is run ahead of the clock when none is due
+        (:meth:`rda_core.piloting.RealTimeClock.due` ``early``), so the pilot
+        sees the answer without waiting up to a tick for the next one.
+        """
+        return self.advance(now, early=True)
 
     def set_running(self, on):
-        """Start or pause the simulation (the periodic callback of this session)."""
+        """Start or pause the simulation (in a server: the session's stepping thread and its watch)."""
         on = bool(on) and not self.stopped
         self.running = on
         if self.start.value != on:
             self.start.value = on
         self.start.label = "Pause" if on else "Start"
         if on:
-            self.clock.restart(None)
+            with self._lock:
+                self.clock.restart(None)
             doc = pn.state.curdoc
             if self._callback is None and doc is not None and doc.session_context is not None:
-                self._callback = pn.state.add_periodic_callback(self._on_period, period=int(DEFAULT_TICK * 1000))
+                self._doc = doc
+                self._callback = pn.state.add_periodic_callback(self._on_period, period=WATCH_PERIOD_MS)
+                self._thread = TickThread(self._tick, self._next_due,
+                                          name=f"rda-pilot-{doc.session_context.id[:12]}").start()
                 LOG.info("pilot simulation running: session %s", doc.session_context.id)
-        elif self._callback is not None:
-            self._callback.stop()
-            self._callback = None
+        else:
+            if self._thread is not None:
+                self._thread.stop()
+                self._thread = None
+            if self._callback is not None:
+                self._callback.stop()
+                self._callback = None
         self._update_readout()
 
     def reset(self):
         """Back to the start of the run (paused), the plots emptied."""
         def do():
             self.set_running(False)
-            self.sim.reset()
-            self._pending = []
+            with self._lock:
+                self.sim.reset()
+                self._pending = []
             self.plots.clear()
             self._update_readout()
         with_document_lock(do)
@@ -273,35 +314,79 @@ class PilotPage(pn.viewable.Viewer):
         return session is None or session.connection_count > 0
 
     def _on_period(self):
+        """The watch (event loop): pause when no browser is connected or another page is shown."""
         if not self._connected():
             self.set_running(False)
             LOG.info("pilot simulation paused: no browser connected to session %s (%d ticks)",
                      pn.state.curdoc.session_context.id, self.ticks)
-            return
-        if not self.shown():       # another page is shown: pause
+        elif not self.shown():
             self.set_running(False)
-            return
-        self.advance(time.perf_counter())
 
-    def advance(self, now):
-        """Run the ticks due at wall-clock time ``now`` [s] and show the new state."""
-        if not self.running:
-            return 0
-        n = self.clock.due(now)
-        if n == 0:
-            return 0
+    def _next_due(self):
+        with self._lock:
+            return self.clock.next_due()
+
+    def _tick(self, now):
+        """The stepping thread: run the ticks due and have the event loop send them (flow control)."""
+        thread = self._thread
         try:
-            self.sim.step(n)
+            n = self._step(now)
         except rda.RDAError as exc:
-            self.set_running(False)
-            self.message.show(describe("Simulation", exc))
+            self._from_thread(self._failed, exc)
+            if thread is not None:
+                thread.stop()
+            return
+        if n and not self._push_queued and self._frame - self.input.acked < MAX_IN_FLIGHT:
+            self._push_queued = True
+            self._from_thread(self._queued_push)
+
+    def _from_thread(self, fn, *args):
+        """Run ``fn(*args)`` on the session's event loop under its lock (Bokeh's thread-safe next-tick callback)."""
+        doc = self._doc
+
+        def call():
+            with set_curdoc(doc):
+                fn(*args)
+        doc.add_next_tick_callback(call)
+
+    def _queued_push(self):
+        self._push_queued = False
+        self._show_state()
+
+    def _failed(self, exc):
+        self.set_running(False)
+        self.message.show(describe("Simulation", exc))
+
+    def _step(self, now, early=False):
+        """Run the ticks due at ``now`` [s] (``early``: one ahead if none is due); keep the new sample."""
+        with self._lock:
+            if not self.running:
+                return 0
+            n = self.clock.due(now, early=early)
+            if n == 0:
+                return 0
+            self.sim.step(n)
+            self.ticks += n
+            self._now = now
+            self.clock.record(now, self.sim.t)
+            # this sample was stepped with demand number _seq
+            self._pending.append((self.sim.t, self.sim.signals(pipe_errors=False), self._seq))
+            del self._pending[:-ROLLOVER]
+            return n
+
+    def advance(self, now, early=False):
+        """Run the ticks due at wall-clock time ``now`` [s] and show the new state (flow control permitting).
+
+        In a server the session's thread steps (:meth:`_tick`); this is the
+        same step run on the caller's thread (a new demand, tests).
+        """
+        try:
+            n = self._step(now, early)
+        except rda.RDAError as exc:
+            self._failed(exc)
             return 0
-        self.ticks += n
-        self.clock.record(now, self.sim.t)
-        # the demand and its seq arrive together (PilotInput.command): this sample was stepped with demand seq
-        self._pending.append((self.sim.t, self.sim.signals(pipe_errors=False), self.input.seq))
-        del self._pending[:-ROLLOVER]
-        if not self._flow_control or self._frame - self.input.acked < MAX_IN_FLIGHT:
+        # a new demand's answer goes at once; flow control is for the stream of ticks
+        if n and (early or not self._flow_control or self._frame - self.input.acked < MAX_IN_FLIGHT):
             with_document_lock(self._show_state)
         return n
 
@@ -312,25 +397,31 @@ class PilotPage(pn.viewable.Viewer):
 
     def _show_state(self):
         """Send the samples not shown yet as one update (flow control: at most MAX_IN_FLIGHT not yet drawn)."""
-        if not self._pending:
+        with self._lock:
+            pending, self._pending = self._pending, []
+            sim = self.sim
+        if not pending:
             return
         self._frame += 1
-        if self.sim.pipeline is not None:       # one projection for the whole update
-            cross, vertical = self.sim.pipe_errors([[v["x"], v["y"], v["z"]] for _, v, _ in self._pending])
-            for (_, v, _), c, e in zip(self._pending, cross, vertical):
+        if sim.pipeline is not None:       # one projection for the whole update
+            cross, vertical = sim.pipe_errors([[v["x"], v["y"], v["z"]] for _, v, _ in pending])
+            for (_, v, _), c, e in zip(pending, cross, vertical):
                 v.update(cross_track=float(c), vertical_error=float(e))
-        self.plots.push(self._pending, self._frame)
-        self._update_readout(self._pending[-1][1])
-        self._pending = []
+        self.plots.push(pending, self._frame)
+        if self._now - self._readout_at >= READOUT_PERIOD or tuple(sim.held) != self._readout_held:
+            self._update_readout(pending[-1][1])
 
     def _update_readout(self, s=None):
         """The readouts, from the signals ``s`` of the current state (computed if not given)."""
-        sim = self.sim
-        s = sim.signals() if s is None else s
+        with self._lock:
+            sim = self.sim
+            s = sim.signals() if s is None else s
+            t, held_at = sim.t, dict(sim.held)
+            rt = self.clock.factor()
+            self._readout_at, self._readout_held = self._now, tuple(held_at)
         speed = math.hypot(s["u"], s["v"])
-        held = ", ".join(sim.held) or "none"
-        rt = self.clock.factor()
-        rows = [("t", f"{sim.t:.2f} s"), ("depth z", f"{s['z']:.2f} m"),
+        held = ", ".join(held_at) or "none"
+        rows = [("t", f"{t:.2f} s"), ("depth z", f"{s['z']:.2f} m"),
                 ("heading", f"{heading_deg(s['psi']):.1f} deg"), ("speed", f"{speed:.2f} m/s"),
                 ("held", held), ("real-time factor", "-" if math.isnan(rt) else f"{rt:.2f} x "
                  f"(asked {sim.real_time:g} x)")]
@@ -338,9 +429,9 @@ class PilotPage(pn.viewable.Viewer):
             rows.insert(4, ("cross-track", f"{s['cross_track']:.2f} m"))
         # a parameter of the input component, which writes it as text into its own table: not an HTML pane
         # or a Bokeh Div, whose every change makes BokehJS lay the whole page out again
-        self.input.readout = {"rows": [list(r) for r in rows], "t": sim.t, "ticks": self.ticks,
+        self.input.readout = {"rows": [list(r) for r in rows], "t": t, "ticks": self.ticks,
                               "rt": None if math.isnan(rt) else rt, "running": self.running,
-                              "held": " ".join(f"{k}={v!r}" for k, v in sim.held.items())}
+                              "held": " ".join(f"{k}={v!r}" for k, v in held_at.items())}
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):

@@ -10,6 +10,7 @@ const KEYS = {
   KeyE: [3, 1], KeyQ: [3, -1],            // yaw: starboard (clockwise from above) / port
 };
 const DEAD_ZONE = 0.1;   // stick travel read as zero (sticks rarely centre exactly)
+let SEQ = 0;             // demand changes sent from this page (the module outlives a re-render)
 
 function typing(event) {
   const target = event.composedPath ? event.composedPath()[0] : event.target;
@@ -67,10 +68,11 @@ export function render({ model, el, view }) {
     const demand = keys.map((k, i) => (k !== 0 ? k : pad[i]));
     if (demand.every((v, i) => v === last[i])) return;
     last = demand;
-    const seq = model.command[0] + 1;
+    const seq = ++SEQ;
     const sent = window.__rdaPilotSent || (window.__rdaPilotSent = {});
     sent[seq] = performance.now();
-    model.command = [seq, ...demand];      // one property: the demand and its number arrive together
+    // one message: the demand and its number arrive together, handled by the session as it arrives
+    model.send_msg({ command: [seq, ...demand] });
   }
 
   function onDown(event) {
@@ -99,12 +101,13 @@ export function render({ model, el, view }) {
 
   // flow control: acknowledge each plot update once it is in the page (the frame it is drawn in)
   let ackFrame = null;
+  let acked = 0;
   function ack() {
     ackFrame = requestAnimationFrame(ack);
     const doc = (view && view.model && view.model.document) || (window.Bokeh && window.Bokeh.documents[0]);
     const source = doc && doc.get_model_by_name("rda-pilot-vehicle");
     const shown = source && source.data.frame ? source.data.frame[0] : 0;
-    if (shown !== model.acked) model.acked = shown;
+    if (shown !== acked) { acked = shown; model.send_msg({ acked: shown }); }
   }
   ack();
 

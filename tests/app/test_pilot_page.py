@@ -153,3 +153,32 @@ def test_waypoint_pipe_from_the_table(page):
     assert page.message.visible is False and page.sim is not kept
     page.pipe.value = "None"
     assert not page.waypoint_box.visible and page.sim.pipeline is None
+
+
+def test_a_new_demand_is_stepped_at_once_and_real_time_kept(page):
+    page.set_running(True)
+    ticks(page, 1)                                             # wall clock 1000.025: tick 0 run, 1 due at .075
+    page.input.command = [1, 1.0, 0.0, 0.0, 0.0]
+    assert page.respond(1000.03) == 1                          # tick 1 now, not at 1000.075
+    track = page.plots.track.data
+    assert track["seq"] == [0, 1] and page.plots.scope.data["u"][-1] > 0.0
+    assert page.respond(1000.04) == 0                          # at most one tick ahead
+    assert page.advance(1000.08) == 0                          # its time came: not run twice
+    assert page.advance(1000.13) == 1 and page.sim.t == pytest.approx(3 * page.sim.tick_sim)
+
+
+def test_readouts_at_most_five_a_second_and_at_once_when_a_hold_changes(page):
+    from rda_app.pages.pilot import READOUT_PERIOD
+    seen = []
+    page.input.param.watch(lambda e: seen.append(e.new["ticks"]), "readout")
+    page.set_running(True)
+    page.input.command = [1, 1.0, 0.0, 0.0, 0.0]
+    ticks(page, 40)                                            # 2 s of wall-clock time
+    running = seen[1:]
+    assert len(running) <= 2.0 / READOUT_PERIOD + 1 and running[0] == 1
+    assert all(b - a >= READOUT_PERIOD / page.clock.tick - 1e-9 for a, b in zip(running, running[1:]))
+    page.input.command = [2, 0.0, 0.0, 0.0, 0.0]               # released: station keeping holds x, y too
+    ticks(page, 1, t0=1000.0 + 40 * page.clock.tick)
+    assert seen[-1] == 41 and page.input.readout["held"].startswith("x=")
+    page.set_running(False)                                    # paused: the readout is the state's
+    assert seen[-1] == page.ticks and not page.input.readout["running"]

@@ -204,6 +204,19 @@ def test_clock_counts_ticks_catches_up_a_little_and_measures_the_factor():
     assert AXES == ("surge", "sway", "heave", "yaw")
 
 
+def test_clock_runs_a_new_demand_early_and_never_more_than_one_tick_ahead():
+    clock = RealTimeClock(tick=0.05)
+    assert clock.due(10.0) == 1 and clock.next_due() == pytest.approx(10.05)
+    assert clock.due(10.01, early=True) == 1     # nothing due: the next tick now, ahead by < 1 tick
+    assert clock.due(10.02, early=True) == 0     # already one ahead: no more
+    assert clock.due(10.06) == 0                 # its time came: it is not run twice
+    assert clock.next_due() == pytest.approx(10.10)
+    assert clock.due(10.11) == 1
+    assert clock.due(10.27, early=True) == 3     # late: early changes nothing, the due ticks run
+    total = 1 + 1 + 1 + 3
+    assert total == int((10.27 - 10.0) / 0.05) + 1     # on the whole, exactly the ticks of the wall clock
+
+
 def test_pipe_errors_agree_with_the_exact_projection(rov):
     pipe = rda.guidance.Pipeline.s_bend(60.0, 10.0, depth=2.0, radius=5.0)
     sim = sim_for(rov, pipeline=pipe)

@@ -13,7 +13,9 @@ demand the server stepped with); in that sample the surge force X of the thruste
 checked to have moved the key's way on a press, and to have fallen on a release).  ``sessions - 1``
 further pilot tabs run at the same time (load).  Then it lets the simulation run for ``seconds``
 and reports the real-time factor each session measured (simulated seconds per wall-clock second over the last 2 s,
-:class:`rda_core.piloting.RealTimeClock`), with the machine's load average (as ``uptime``).
+:class:`rda_core.piloting.RealTimeClock`), the CPU time the server process used per wall-clock second meanwhile
+(user + system, from /proc: what the pilots cost the server, less sensitive to the machine's load than a latency),
+with the machine's load average (as ``uptime``).
 """
 
 import argparse
@@ -70,6 +72,12 @@ def press(page, key, down):
     return page.evaluate(RESULT_JS)
 
 
+def cpu_seconds(pid):
+    """User + system CPU time [s] of process ``pid`` (its threads included), from /proc."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--presses", type=int, default=20)
@@ -94,7 +102,9 @@ def main():
                     wrong += not ((x1 - x0) * sign > 0 if down else abs(x1) < abs(x0))
                     page.wait_for_timeout(150)
             load_before = os.getloadavg()
+            cpu0, wall0 = cpu_seconds(server.proc.pid), time.perf_counter()
             page.wait_for_timeout(args.seconds * 1000)
+            server_cpu = (cpu_seconds(server.proc.pid) - cpu0) / (time.perf_counter() - wall0)
             factors = [float(pg.locator(".rda-pilot-readout").get_attribute("data-rt")) for pg in pages]
             load = os.getloadavg()
             browser.close()
@@ -107,6 +117,7 @@ def main():
           f"{latencies[int(0.9 * (len(latencies) - 1))]:.0f} ms, max {latencies[-1]:.0f} ms (target <= 100 ms); "
           f"responses the wrong way: {wrong}")
     print(f"real-time factor (asked 1 x) after {args.seconds:g} s: " + ", ".join(f"{f:.3f}" for f in factors))
+    print(f"server CPU meanwhile: {server_cpu:.3f} s per wall-clock second ({args.sessions} session(s) running)")
     print(f"load average (uptime) before/after: {' '.join(f'{x:.2f}' for x in load_before)} / "
           f"{' '.join(f'{x:.2f}' for x in load)} on {os.cpu_count()} CPUs")
 
