@@ -73,6 +73,19 @@ class LineOfSight:
         Keep this constant depth [m] instead of the path's.
     start : float
         Initial along-track progress [m].
+
+    Notes
+    -----
+    Plain LOS (``integral=0``) in a cross current: on the path it points the
+    bow along it, so the current must be held by sway thrust alone.  When
+    that is too weak (RRC ROV II in 0.2 m/s: 236 N of sway drag, 109.7 N of
+    sway thrust) the bow must turn at least ``beta_min = atan2(V_c, U) -
+    asin(v_lim / |(U, V_c)|)`` into the flow (``v_lim`` the sway speed whose
+    drag the sway thrust balances), and plain LOS turns it only through
+    ``atan(e / Delta)``: the vehicle stays at least ``Delta tan(beta_min)``
+    off the path whatever the controller (0.98 m for the README's example).
+    ILOS's integral gives the crab angle at ``e = 0``: use ``integral > 0``
+    in currents.
     """
 
     def __init__(self, pipe, lookahead=3.0, speed=0.3, integral=0.0, vertical_integral=None, offset=0.0,

@@ -294,3 +294,63 @@ def test_guidance_needs_a_controller():
     los = rda.guidance.LineOfSight(rda.guidance.Pipeline.straight(20.0), lookahead=3.0, speed=0.2)
     with pytest.raises(rda.ConfigurationError, match="needs a controller"):
         rda.simulate(rov, 10.0, guidance=los)
+
+
+# ---------------------------------------------------------------------- the issue's API example
+@cache
+def _issue_example(controller, integral):
+    """The issue's example: the curved pipe from the surface, 0.2 m/s current towards the east, 400 s."""
+    rov = _rov()
+    ctrl = {"SlidingMode": rda.control.SlidingMode.default_for, "NonlinearPID": rda.control.NonlinearPID.default_for}
+    los = G.LineOfSight(_curved(), lookahead=3.0, speed=0.3, integral=integral)
+    return rda.simulate(rov, 400, controller=ctrl[controller](rov), guidance=los, current=rda.Current(0.2, 1.57))
+
+
+def _least_los_error(rov, speed, current, lookahead):
+    """Smallest cross-track error [m] at which a plain LOS can hold a straight leg against a cross current.
+
+    On the leg the water flows past the vehicle at (speed, -current) in path axes.  With the bow turned
+    beta into the current the body sway speed is v_r = speed sin(beta) - current cos(beta), whose drag
+    D_lin v + D_quad v^2 no thrust beyond the sway authority can balance: |v_r| <= v_lim, hence beta >=
+    atan2(current, speed) - asin(v_lim / |flow|).  Plain LOS turns the bow only through atan(e / Delta),
+    so e >= Delta tan(beta_min) (necessary: surge thrust shares the thrusters, so the real bound is larger).
+    """
+    auth = rda.control._base.SaturatingAllocation(rov, rov.default_actuators()).dof_authority()[1]
+    dl, dq = float(rov.D_lin[1, 1]), float(rov.D_quad[1])
+    v_lim = (-dl + math.sqrt(dl * dl + 4 * dq * auth)) / (2 * dq)
+    assert dl * current + dq * current ** 2 > 2 * auth          # on the pipe, bow along it: hopeless (236 vs 110 N)
+    beta = math.atan2(current, speed) - math.asin(v_lim / math.hypot(speed, current))
+    return lookahead * math.tan(beta)
+
+
+@pytest.mark.parametrize("controller", ["SlidingMode", "NonlinearPID"])
+def test_issue_example_with_plain_los_cannot_reach_the_pipe(controller):
+    """Plain LOS gives no crab angle on the pipe, and the RRC ROV II's sway thrust cannot hold the current there:
+    for any controller the vehicle stays at least Delta tan(beta_min) (about 1 m) off the pipe."""
+    e_min = _least_los_error(_rov(), 0.3, 0.2, 3.0)
+    assert 0.5 < e_min < 3.0
+    res = _issue_example(controller, 0.0)
+    e = G.cross_track_error(_curved(), res)
+    assert np.all(np.abs(e.cross[res.t > 100.0]) > e_min)
+    assert G.time_to_complete(_curved(), res) == math.inf
+
+
+def test_issue_example_with_ilos_tracks():
+    """The same example with ILOS (integral = 0.5 m/s) and a controller with integral action tracks, in the 400 s."""
+    res = _issue_example("NonlinearPID", 0.5)
+    m = G.tracking_summary(_curved(), res, band=0.1)
+    assert m["rms_cross"] <= 0.05 and m["rms_vertical"] <= 0.05
+    assert m["settling_time"] < m["time_to_complete"] < 400.0
+
+
+def test_issue_example_sliding_mode_with_ilos_stalls_outside_the_integration_band():
+    """README's known limit: SlidingMode (surge speed on x and y, ILOS with offset) does not reach the issue's pipe
+    from the surface: it hangs beyond the ILOS integration band (2 b = 3 m), where the integral does not run."""
+    rov = _rov()
+    los = G.LineOfSight(_curved(), lookahead=3.0, speed=0.3, integral=0.5, offset=0.5)
+    res = rda.simulate(rov, 600, controller=rda.control.SlidingMode.default_for(rov, horizontal="surge"),
+                       guidance=los, current=rda.Current(0.2, 1.57))
+    e = G.cross_track_error(_curved(), res)
+    late = res.t > 300.0
+    assert np.all(e.cross[late] > 2 * los.band) and np.ptp(e.cross[late]) < 0.5     # parked, not converging
+    assert np.all(res["s_los"] < 1.0)                                                  # the set point waits
