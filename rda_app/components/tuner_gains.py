@@ -23,10 +23,14 @@ ENTRY_CSS = (":host(.slider-edit) .bk-input-group .bk-input { border: 1px solid 
 
 
 def _bordered(slider):
-    """Give an EditableFloatSlider's number box a border (its input widget is Panel's ``_value_edit``)."""
+    """Give an EditableFloatSlider's number box a border (its input widget is Panel's ``_value_edit``),
+    and let a typed value through at once: Panel holds every browser change of a widget for its
+    ``_debounce`` (50 ms) to merge it with the next ones, a sixth of the tuner's 300 ms budget for a
+    gain change; a typed value comes alone (the slider's drag keeps its debounce)."""
     entry = getattr(slider, "_value_edit", None)
     if entry is not None:
         entry.stylesheets = [*entry.stylesheets, ENTRY_CSS]
+        entry._debounce = 0
     return slider
 
 

@@ -5,7 +5,8 @@ chosen vehicle (``applies_to``), with its ``default_for`` gains and set-point
 fields only on the DOFs it controls.
 
 All numbers come from ``rda_core``: the page collects the user's choices,
-calls :func:`rda_core.simulate` in a worker process and displays the result.
+calls :func:`rda_core.simulate` in the session's warm worker process
+(:class:`rda_app.jobs.WarmWorker`) and displays the result.
 Every callback changes the page under the document lock
 (:mod:`rda_app.document`); text from a vehicle file is shown as text.
 """
@@ -158,14 +159,13 @@ class SimulatePage(pn.viewable.Viewer):
         """
         if self.running:
             return
-        try:
-            spec = await run_locked(self.spec)
+        try:  # one trip through the document lock: read the settings, show "Running..."
+            spec = await run_locked(self._start)
         except Exception as exc:  # noqa: BLE001
             await run_locked(self._fail, describe("Settings", exc))
             return
-        self._job = job = jobs.Job("simulation")
-        await run_locked(self._set_running, True)
         try:
+            self._job = job = jobs.Job("simulation", reuse=True)  # the session's warm worker: no start-up per Run
             await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress,
                           on_queue=self._on_queue)
         except rda.SimulationCancelled as exc:
@@ -174,6 +174,12 @@ class SimulatePage(pn.viewable.Viewer):
             await run_locked(self._fail, describe("Simulation", exc))
         finally:
             await run_locked(self._set_running, False)
+
+    def _start(self):
+        """The run's spec (errors name the field), then the page in its running state."""
+        spec = self.spec()
+        self._set_running(True)
+        return spec
 
     def cancel(self):
         """Ask the running simulation to stop."""
