@@ -58,6 +58,10 @@ WATCH_PERIOD_MS = 250
 #: the readouts (text) while running: at most every READOUT_PERIOD s of wall-clock time, and when the held DOFs
 #: change (Panel's sync of a parameter costs the server more than a tick's simulation)
 READOUT_PERIOD = 0.2
+#: the stream of ticks goes to the browser at most every PUSH_PERIOD s of wall-clock time (the samples in between
+#: go with it): each update costs the server a few Bokeh messages, each serialised against the whole document;
+#: a new demand's answer is sent at once regardless
+PUSH_PERIOD = 0.1
 KEYS_CSS = """
 .rda-pilot-keys { font-size: 0.85rem; margin: 0; border-collapse: collapse; }
 .rda-pilot-keys td { padding: 1px 8px 1px 0; vertical-align: top; }
@@ -140,6 +144,7 @@ class PilotPage(pn.viewable.Viewer):
         self._lock = threading.RLock()   # the simulator, the clock, the samples waiting (thread and event loop)
         self._seq = 0               # the demand number the simulator steps with
         self._push_queued = False
+        self._pushed_at = -math.inf  # wall-clock time [s] of the last update sent from the stepping thread
         self._now = -math.inf       # wall-clock time [s] of the last tick
         self._readout_at = -math.inf
         self._readout_held = ()
@@ -336,8 +341,9 @@ class PilotPage(pn.viewable.Viewer):
             if thread is not None:
                 thread.stop()
             return
-        if n and not self._push_queued and self._frame - self.input.acked < MAX_IN_FLIGHT:
-            self._push_queued = True
+        if (n and not self._push_queued and now - self._pushed_at >= PUSH_PERIOD - 1e-3
+                and self._frame - self.input.acked < MAX_IN_FLIGHT):
+            self._push_queued, self._pushed_at = True, now
             self._from_thread(self._queued_push)
 
     def _from_thread(self, fn, *args):
