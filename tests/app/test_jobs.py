@@ -250,8 +250,9 @@ def forever(report, cancel):
 async def main():
     jobs.set_max_workers(3)
     seen = []
-    for _ in range(3):
-        asyncio.ensure_future(jobs.Job("test").run(forever, on_part=seen.append))
+    for k in range(3):   # the third in a session's warm worker
+        job = jobs.Job("test", session="s", reuse=True) if k == 2 else jobs.Job("test")
+        asyncio.ensure_future(job.run(forever, on_part=seen.append))
     deadline = time.monotonic() + 60
     while len(seen) < 3 and time.monotonic() < deadline:
         await asyncio.sleep(0.02)
@@ -264,7 +265,8 @@ if __name__ == "__main__":
 
 
 def test_sigkill_of_the_server_leaves_no_worker_behind(tmp_path):
-    """The pool in a subprocess (as in panel serve), three running workers, kill -9: all of them go."""
+    """The pool in a subprocess (as in panel serve), three running workers (one of them a warm
+    worker), kill -9: all of them go."""
     import os
     import signal
     import subprocess
