@@ -2,9 +2,13 @@
 
 Keyboard and gamepad demands (:class:`rda_app.components.pilot_input.PilotInput`)
 go to the server, where :class:`rda_core.piloting.PilotSimulator` advances
-this session's vehicle in ticks of 50 ms of wall-clock time (a per-session
-periodic callback; :class:`rda_core.piloting.RealTimeClock` says how many
-ticks are due and measures the achieved real-time factor).  Assists: depth
+this session's vehicle in ticks of 50 ms of wall-clock time, in the
+session's own thread (:class:`rda_app.components.pilot_loop.TickThread`;
+:class:`rda_core.piloting.RealTimeClock` says how many ticks are due and
+measures the achieved real-time factor); a new demand is stepped and sent at
+once, without waiting for the next tick.  The event loop only sends the
+samples (at most 10 updates a second, flow-controlled by the browser's
+acknowledgements) and checks that the page is still shown.  Assists: depth
 hold, heading hold, station keeping on release.  Shown live: the plan view
 with the pipe (straight, S-bend, or through the waypoints of an editable
 table), the depth, heading and speed, and the output scope (chosen signals
