@@ -1,4 +1,4 @@
-"""Propeller thruster benchmark (issue 14): run ``python benchmarks/bench_propellers.py [--repeat N] [--page]``.
+"""Propeller thruster benchmark (issue 14): ``python benchmarks/bench_propellers.py [--repeat N] [--page] [--mc N]``.
 
 RRC ROV II under the paper's PID (set point [0.5, 0, 1, 0, 0, 0], 100 s, the
 default method) with the ``axial_flow`` model on all four thrusters and each
@@ -8,7 +8,10 @@ controller within 5x the first-order run.  Kernels are compiled (and
 cached) by a warm-up run first; the runs are interleaved (one of each per
 round, so a busy machine slows them alike) and the best of N rounds is
 reported, as wall time and as this process's CPU time (less sensitive to
-other processes on a shared machine).  ``nfev`` counts right-hand-side calls
+other processes on a shared machine).  ``--mc N``: the batched Monte Carlo
+(``rda.robustness.monte_carlo``, N samples, default bounds, 100 s, no nominal run)
+per sample, first_order against axial_flow (+ combined) and the other voltage,
+torque and speed models, with the step each one's rule chose.  ``nfev`` counts right-hand-side calls
 from Python (the implicit solvers' Jacobians are extra compiled calls of
 n + 1 evaluations each, :meth:`rda_core.model.Plant.jacobian_kernel`).  Timings are
 measurements on the machine at hand, never assertions.
@@ -64,10 +67,42 @@ def page_latency(repeat):
             print(f"  {drive:10s} {stage:26s} wall {wall * 1e3:7.1f} ms  cpu {cpu * 1e3:7.1f} ms")
 
 
+def monte_carlo_cost(rov, pid, n, repeat):
+    """Batched Monte Carlo time per sample [ms] of each thruster model (best of ``repeat``, after a warm-up)."""
+    import os
+
+    import tomli_w
+
+    from rda_core import robustness as rb
+    from rda_core.thrusters.vehicle_file import with_model
+    cases = {"first_order (default lag)": rov}
+    for model, form, ctrl in (("axial_flow", None, "combined"), ("axial_flow", None, "shaft_speed"),
+                              ("ambient_flow", None, "combined"), ("shaft", "two_state", "torque"),
+                              ("shaft", None, "shaft_speed"), ("motor_lag", None, "shaft_speed")):
+        data = with_model(rov, model, form=form, controller=ctrl)
+        cases[f"{model}{'/' + form if form else ''} + {ctrl}"] = rda.vehicles.loads(tomli_w.dumps(data))
+    print(f"Batched Monte Carlo, {n} samples x 100 s (best of {repeat}; load average "
+          f"{' '.join(f'{v:.1f}' for v in os.getloadavg())} at the start):")
+    base = None
+    for name, veh in cases.items():
+        rb.monte_carlo(veh, pid, 2.0, 2, seed=0, setpoint=PAPER, nominal=False)          # compile / load
+        dt = rb.default_step(veh, None, controller=pid, setpoint=PAPER)
+        wall = cpu = float("inf")
+        for _ in range(repeat):
+            c0 = time.process_time()
+            mc = rb.monte_carlo(veh, pid, 100.0, n, seed=1, setpoint=PAPER, nominal=False)
+            wall, cpu = min(wall, mc.wall_time), min(cpu, time.process_time() - c0)
+        base = base or wall
+        print(f"  {name:34s} dt {dt * 1e3:5.1f} ms  {wall / n * 1e3:7.2f} ms/sample ({wall / base:5.1f}x)  "
+              f"cpu {cpu / n * 1e3:7.2f} ms/sample")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=9)
     ap.add_argument("--page", action="store_true", help="also time the Thrusters page's response to a change")
+    ap.add_argument("--mc", type=int, default=0, metavar="N",
+                    help="also time the batched Monte Carlo of N samples per thruster model")
     args = ap.parse_args()
     rov = rda.vehicles.load("rrc_rov2")
     pid = rda.control.PID.paper()
@@ -92,6 +127,8 @@ def main():
               f"({cpu / c0:5.2f}x){target}  nfev {res.nfev:5d}  x_max {res['x'].max():.4f} m")
     if args.page:
         page_latency(max(3, args.repeat // 3))
+    if args.mc:
+        monte_carlo_cost(rov, pid, args.mc, max(1, args.repeat // 3))
 
 
 if __name__ == "__main__":

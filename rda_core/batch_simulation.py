@@ -5,8 +5,14 @@ The batched simulation is another integrator over the plant's batched kernel
 controller) is integrated by a compiled fixed-step scheme, the samples in
 parallel.  The scheme is Cox & Matthews' ETDRK4, which integrates exactly the
 diagonal linear part the blocks declare (``stiff_rates``: the first-order
-thruster lag -1/T_c) and is classical RK4 on every other state, so the step
-is limited by the vehicle's own modes, not by the 0.02 s lag.
+thruster lag -1/T_c; a propeller model's motor -R/L, flow damping -d_f0/m_f,
+motor lag -1/tau_m; and, from a thruster controller, the rate its loop adds
+on a thruster state, :func:`exact_rates`: the current loop's -K_ci/L) and is
+classical RK4 on every other state, so the step is limited by the vehicle's
+own modes, not by the 0.02 s lag or the ~3,000 1/s current loop.  The
+controller's loops and, with propeller thrusters, the shaft and flow dynamics
+left to RK4 limit it too: :func:`stable_step` takes the largest step that is
+stable on the plant's linearisation at rest (and at full command).
 
 :class:`UncertainVehicle` is one perturbed parameter set as a vehicle block
 (the law :func:`rda_core.laws.vehicle.uncertain_matrix_vehicle`); it is what
@@ -165,8 +171,8 @@ def _default_step(samples, lam, plant, setpoint):
     stay inside RK4's stability interval (2.78 / rate); 2 / rate keeps a margin.
     The step is also at most 0.1 s (0.04 s without an exact thruster lag):
     the controllers' own fast loops (a sliding-mode boundary layer) need it
-    for the stated 1e-3 agreement with adaptive single runs.  Propeller thrusters: at most
-    :func:`actuator_step` (their shaft and flow dynamics, stable and at most 0.04 s).
+    for the stated 1e-3 agreement with adaptive single runs.  Then at most :func:`stable_step`
+    (stable on the plant's linearisation; with propeller thrusters at most 0.04 s).
     """
     nv = len(plant.vehicle.state_names)
     Minv, D = samples.batch.Minv, samples.batch.D_lin
@@ -175,7 +181,7 @@ def _default_step(samples, lam, plant, setpoint):
     unhandled = np.abs(plant.stiff_rates[nv:]) == 0
     fastest = max(residual, 1e-9)
     step = min(0.1, 2.0 / fastest) if not unhandled.all() or not len(unhandled) else min(0.04, 2.0 / fastest)
-    return actuator_step(plant, setpoint, step)
+    return stable_step(plant, setpoint, step)
 
 
 def exact_rates(plant) -> np.ndarray:
@@ -198,9 +204,9 @@ def exact_rates(plant) -> np.ndarray:
 
 #: the margin kept below the stability limit of the actuators' step (that of the damping rule: 2 / 2.78)
 STEP_MARGIN = 2.0 / 2.78
-#: the largest batched step [s] with propeller thrusters (see :func:`actuator_step`)
+#: the largest batched step [s] with propeller thrusters (see :func:`stable_step`)
 PROPELLER_CAP = 0.04
-#: ratio between the candidate steps of :func:`actuator_step`
+#: ratio between the candidate steps of :func:`stable_step`
 _STEP_RATIO = 0.8
 
 
@@ -231,16 +237,17 @@ def propeller_parts(actuators) -> list:
 def is_stable(J, lam, h: float) -> bool:
     """Whether one ETDRK4 step (:func:`step_matrix`) on ``x' = J x`` grows no mode faster than the exact flow.
 
-    Its spectral radius must be at most ``max(1, e^(h max Re lambda(J))) + 1e-9``: a closed loop
-    that is itself unstable at that state may grow as fast as it does, no faster.
+    Its spectral radius must be at most ``max(1, e^(h max Re lambda(J))) + 1e-6``: a closed loop
+    that is itself unstable at that state may grow as fast as it does, no faster (1e-6: above the
+    rounding of the eigenvalues of a matrix with entries of 10^4 1/s, far below a real instability).
     """
     from scipy.linalg import eigvals
     growth = float(np.max(np.real(eigvals(J))))
-    return float(np.max(np.abs(eigvals(step_matrix(J, lam, h))))) <= max(1.0, math.exp(growth * h)) + 1e-9
+    return float(np.max(np.abs(eigvals(step_matrix(J, lam, h))))) <= max(1.0, math.exp(growth * h)) + 1e-6
 
 
 def probe_states(plant) -> list[np.ndarray]:
-    """States at which :func:`actuator_step` linearises the plant: the initial state, and the same with
+    """States at which :func:`stable_step` linearises the plant: the initial state, and the same with
     every propeller thruster at its steady state for its lowest and its highest command.
 
     The shaft and flow laws are quadratic in the shaft speed and the axial flow (``Q ~ n|n|``,
@@ -267,30 +274,31 @@ def probe_states(plant) -> list[np.ndarray]:
     return out
 
 
-def actuator_step(plant, setpoint, cap: float) -> float:
+def stable_step(plant, setpoint, cap: float) -> float:
     """The largest step [s] (at most ``cap``) on which ETDRK4 is stable for this plant's own dynamics.
 
-    The exact part (:func:`exact_rates`) takes the electrical and flow-damping rates; what is left
-    (the shaft's load and friction, the axial flow's quadratic damping and the blade forces, the
-    shaft-speed loop, the couplings between current, speed and flow) is integrated explicitly.
-    Rule: the plant is linearised (the compiled forward-difference Jacobian,
-    :func:`rda_core.jit.plant_jacobian`) at :func:`probe_states`; candidate steps
+    The exact part (:func:`exact_rates`) takes the declared diagonal rates (the thruster lag, the
+    motor current and its loop, the flow damping); what is left is integrated explicitly: the
+    controller's loops and, with propeller thrusters, the shaft's load and friction, the axial
+    flow's quadratic damping and blade forces, the shaft-speed loop and the couplings between
+    current, speed and flow.  Rule: the plant is linearised (the compiled forward-difference
+    Jacobian, :func:`rda_core.jit.plant_jacobian`) at :func:`probe_states`; candidate steps
     ``cap / STEP_MARGIN * 0.8^k`` are tried from the largest, and the first on which one step
     grows no mode faster than the exact flow does at every probe (:func:`is_stable`) is kept,
-    times :data:`STEP_MARGIN` (the margin of the damping rule).  RRC ROV II's ``axial_flow``
-    thrusters under the combined controller: flow and shaft modes at -140 1/s at full command
-    (RK4 alone would be stable below 2.78 / 140 = 0.020 s), step 0.013 s.
+    times :data:`STEP_MARGIN` (the margin of the damping rule); a step stable at ``cap /
+    STEP_MARGIN`` gives ``cap``.  RRC ROV II's ``axial_flow`` thrusters under the combined
+    controller: flow and shaft modes at -140 1/s at full command (RK4 alone would be stable below
+    2.78 / 140 = 0.020 s), step 0.013 s.  BlueROV2 Heavy (T200 curve) under its default PID: the
+    0.04 s of the damping rule is unstable at rest (one step grows a mode 3.7-fold), 0.020 s.
 
     With propeller thrusters the step is also at most :data:`PROPELLER_CAP`: their limits (current,
     torque, power, supply) switch the loops on and off, and across each switch a fixed step is only
     first-order accurate (measured on RRC ROV II, 30 s of the paper's scenario, ``ambient_flow``
-    under power control: 1.4e-3 m from the adaptive run at 0.1 s, 1.9e-4 m at 0.05 s).  A plant
-    with no propeller thrusters returns ``cap`` without linearising.
+    under power control: 1.4e-3 m from the adaptive run at 0.1 s, 1.9e-4 m at 0.05 s).
     """
     probes = probe_states(plant)
-    if len(probes) == 1:
-        return cap
-    cap = min(cap, PROPELLER_CAP)
+    if len(probes) > 1:
+        cap = min(cap, PROPELLER_CAP)
     jac = plant.jacobian_kernel()
     r = np.asarray(setpoint, dtype=float).reshape(-1)
     lam = exact_rates(plant)
@@ -300,7 +308,7 @@ def actuator_step(plant, setpoint, cap: float) -> float:
         if all(is_stable(J, lam, h) for J in Js):
             return min(cap, STEP_MARGIN * h)
         h *= _STEP_RATIO
-    raise SimulationError("batched run: no stable step above 1 us for the thrusters' dynamics")
+    raise SimulationError("batched run: no stable step above 1 us for this plant (pass dt)")
 
 
 def batch_plant(vehicle, controller, actuators="default"):
@@ -316,7 +324,10 @@ def simulate_batch(samples, controller, t_final: float, setpoint, dt: float | No
     ``dt=None``: ``min(0.1 s, 2 / max(D_lin,ii / M_ii))`` over all samples with
     a stiff linear part declared (the fastest damping mode, RRC ROV II's
     roll, inside RK4's stability interval of 2.78), ``min(0.04 s, ...)``
-    otherwise.  The step is shortened so that it divides the output interval.
+    otherwise; then at most :func:`stable_step` (stable on the closed loop's linearisation).  The
+    step is shortened so that it divides the output interval.  The plant is
+    ``rda.build_plant``'s: with the vehicle's own thruster controller when
+    ``actuators="default"``.
 
     Parameters
     ----------
@@ -404,4 +415,6 @@ def integrate_rows(plant, parameters: tuple, R, t_final: float, dt: float, n_poi
     return BatchResult(t_out, out, plant.state_names, plant.state_units, sat, time.perf_counter() - start)
 
 
-__all__ = ["simulate_batch", "integrate_rows", "sample_vehicle", "BatchResult", "UncertainVehicle"]
+__all__ = ["simulate_batch", "integrate_rows", "sample_vehicle", "BatchResult", "UncertainVehicle", "batch_plant",
+           "exact_rates", "stable_step", "step_matrix", "is_stable", "probe_states", "propeller_parts",
+           "PROPELLER_CAP", "STEP_MARGIN"]

@@ -21,8 +21,9 @@ Batched evaluation
 ------------------
 All samples' closed loops (vehicle + thrusters + controller) are integrated
 by the compiled batched integrator of :mod:`rda_core.batch_simulation`
-(fixed-step ETDRK4, exact on the thruster lag, samples in parallel), over the
-same laws a single run evaluates.
+(fixed-step ETDRK4, exact on the thruster lag or on a propeller model's
+current loop, samples in parallel), over the same laws a single run
+evaluates, with the vehicle's own thruster model and thruster controller.
 Each sample can be re-run on its own with :func:`sample_vehicle` and
 ``rda.simulate`` (adaptive LSODA): the tests check that positions and
 angles agree to 1e-3 m / 1e-3 rad with the default step (see
@@ -40,11 +41,10 @@ import numpy as np
 from rda_core import arguments as A
 from rda_core.batch_simulation import (
     BatchResult,
-    actuator_step,
     batch_plant,
-    propeller_parts,
     sample_vehicle,
     simulate_batch,
+    stable_step,
 )
 from rda_core.control import _base as B
 from rda_core.control.metrics import step_metrics_batch
@@ -257,9 +257,10 @@ def default_step(vehicle, bounds: dict | None, actuators="default", controller=N
     ``r_i ((1 + h_D) / (1 - h_M) - 1)`` for relative half-widths h_D, h_M of D and M,
     and that residual must stay inside RK4's stability interval (2 / residual keeps a
     margin); at most 0.1 s (0.04 s without an exactly integrated thruster lag).
-    With ``controller`` (and ``setpoint``, eta_d [m, rad]) and propeller thrusters, also at most
-    :func:`rda_core.batch_simulation.actuator_step` of the nominal closed loop (the shaft, flow
-    and thruster-controller dynamics the exact part leaves).
+    With ``controller`` (and ``setpoint``, eta_d [m, rad]), also at most
+    :func:`rda_core.batch_simulation.stable_step`: stable on the nominal closed loop's
+    linearisation (the controller's loops, and the shaft, flow and thruster-controller
+    dynamics of propeller thrusters, which the exact part leaves).
     """
     bounds = dict(DEFAULT_BOUNDS if bounds is None else bounds)
     rates = np.abs(np.diag(np.asarray(vehicle.Minv) @ np.asarray(vehicle.D_lin)))
@@ -270,10 +271,10 @@ def default_step(vehicle, bounds: dict | None, actuators="default", controller=N
     exact_lag = acts is None or getattr(acts, "stiff_rates", None) is not None
     cap = 0.1 if exact_lag else 0.04
     step = min(cap, 2.0 / residual) if residual > 0 else cap
-    if controller is None or not propeller_parts(acts):
+    if controller is None:
         return step
     eta_d = np.zeros(6) if setpoint is None else np.asarray(setpoint, dtype=float)
-    return actuator_step(batch_plant(vehicle, controller, actuators), eta_d, step)
+    return stable_step(batch_plant(vehicle, controller, actuators), eta_d, step)
 
 
 def _mc_chunk(task):

@@ -2,7 +2,7 @@
 
 The batched ETDRK4 run integrates the motor current loop exactly (the thruster's -R/L plus the
 thruster controller's -K_ci/L) and takes its step from the plant's linearisation
-(:func:`rda_core.batch_simulation.actuator_step`); every sample must still agree with its own
+(:func:`rda_core.batch_simulation.stable_step`); every sample must still agree with its own
 adaptive ``rda.simulate`` run.
 """
 
@@ -140,3 +140,22 @@ def test_grid_and_tuner_take_propeller_thrusters(axial):
     out = tuning.tune(axial, pid, 10.0, PAPER, models=draw, max_evaluations=3, max_saturation=None)
     assert out.n_evaluations == 3 and len(out.final["metrics"]) == 2
     assert all(m is not None for m in out.final["metrics"]) and np.isfinite(out.final["objective"])
+
+
+def test_step_rule_catches_an_unstable_damping_step():
+    """BlueROV2 Heavy under its default PID: the damping rule's 0.04 s makes one step grow a mode at rest
+    (the batched run diverged); the stable step runs, and a sample agrees with its adaptive run."""
+    blue = rda.vehicles.load("bluerov2_heavy")
+    pid = rda.control.PID.default_for(blue)
+    assert rb.default_step(blue, None) == 0.04
+    plant = bs.batch_plant(blue, pid)
+    J = plant.jacobian_kernel()(0.0, plant.default_state(), np.array(PAPER, dtype=float))
+    assert not bs.is_stable(J, bs.exact_rates(plant), 0.04)
+    dt = rb.default_step(blue, None, controller=pid, setpoint=PAPER)
+    assert dt < 0.04
+    mc = rb.monte_carlo(blue, pid, T_FINAL, 2, seed=3, setpoint=PAPER, nominal=False, n_points=41)
+    single = rda.simulate(rb.sample_vehicle(mc.samples, 1, PAPER), T_FINAL, controller=pid, setpoint=PAPER,
+                          t_eval=mc.t, rtol=1e-7)
+    assert _pose_error(single, mc.x[1]) < TOL
+    with pytest.raises(rda.SimulationError, match="diverged"):
+        rb.monte_carlo(blue, pid, T_FINAL, 2, seed=3, setpoint=PAPER, nominal=False, n_points=41, dt=0.04)
