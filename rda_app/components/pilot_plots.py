@@ -85,7 +85,13 @@ class PilotPlots:
         self.shown = []
         if getattr(self, "scope", None) is None:
             self.scope = ColumnDataSource({"t": []}, name="rda-pilot-scope")
+        self._drop_lines()                         # no line may look for a column that is gone
         self.scope.data = {"t": []}
+
+    def _drop_lines(self):
+        self.scope_fig.renderers = [r for r in self.scope_fig.renderers if r.name == "rda-range-anchor"]
+        for legend in self.scope_fig.legend:
+            legend.items = []
 
     def _columns(self, samples):
         return {"t": [t for t, _ in samples],
@@ -100,9 +106,7 @@ class PilotPlots:
         """
         # the old lines go first, then the columns are replaced (one source), then the new lines come:
         # no line ever looks for a column that is not there
-        self.scope_fig.renderers = [r for r in self.scope_fig.renderers if r.name == "rda-range-anchor"]
-        for legend in self.scope_fig.legend:
-            legend.items = []
+        self._drop_lines()
         self.shown = list(names)
         self.scope.data = self._columns(self.history)
         for i, name in enumerate(self.shown):

@@ -85,3 +85,16 @@ def test_the_simulation_stops_when_the_tab_closes(browser, app_server):
     while app_server.log().count("pilot simulation paused: no browser connected") == before:
         assert time.monotonic() < deadline, "the pilot simulation did not stop after the tab closed"
         time.sleep(0.1)                                         # polling the log for the event
+
+
+def test_a_waypoint_pipe_from_the_table(open_app):
+    """Choosing the waypoint pipe shows its table and redraws the pipe (no console warning: the scope's lines go
+    before their columns when the run is rebuilt)."""
+    page = open_app("?page=pilot")
+    page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)
+    page.locator("select").filter(has_text="Waypoints").select_option(label="Waypoints (table below)")
+    page.locator(".rda-pilot-waypoints").wait_for(timeout=60_000)
+    # the last waypoint of the table (80 m north, 20 m east) ends the pipe drawn
+    page.wait_for_function("() => { const d = Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data;"
+                           " const n = d.north.length; return n > 2 && Math.abs(d.north[n - 1] - 80) < 1e-6"
+                           " && Math.abs(d.east[n - 1] - 20) < 1e-6 }", timeout=60_000)
