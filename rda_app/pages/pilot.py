@@ -353,6 +353,8 @@ class PilotPage(pn.viewable.Viewer):
     def _from_thread(self, fn, *args):
         """Run ``fn(*args)`` on the session's event loop under its lock (Bokeh's thread-safe next-tick callback)."""
         doc = self._doc
+        if self.stopped or doc is None:       # the session ended while this tick ran: nobody to tell
+            return
 
         def call():
             with set_curdoc(doc):

@@ -182,3 +182,23 @@ def test_readouts_at_most_five_a_second_and_at_once_when_a_hold_changes(page):
     assert seen[-1] == 41 and page.input.readout["held"].startswith("x=")
     page.set_running(False)                                    # paused: the readout is the state's
     assert seen[-1] == page.ticks and not page.input.readout["running"]
+
+
+def test_tick_thread_runs_the_ticks_due_and_stops():
+    import threading
+
+    from rda_app.components.pilot_loop import TickThread
+    calls, three = [], threading.Event()
+
+    def on_tick(now):
+        calls.append(now)
+        if len(calls) == 3:
+            three.set()
+    thread = TickThread(on_tick, lambda: None).start()          # every tick due at once
+    assert three.wait(60)
+    thread.stop()
+    thread.join(60)
+    assert not thread.alive() and thread.stopped and calls == sorted(calls)
+    failing = TickThread(lambda now: 1 / 0, lambda: None).start()   # a failure ends the thread (logged)
+    failing.join(60)
+    assert not failing.alive() and failing.stopped
