@@ -294,7 +294,10 @@ def stable_step(plant, setpoint, cap: float) -> float:
     With propeller thrusters the step is also at most :data:`PROPELLER_CAP`: their limits (current,
     torque, power, supply) switch the loops on and off, and across each switch a fixed step is only
     first-order accurate (measured on RRC ROV II, 30 s of the paper's scenario, ``ambient_flow``
-    under power control: 1.4e-3 m from the adaptive run at 0.1 s, 1.9e-4 m at 0.05 s).
+    under power control: 1.4e-3 m from the adaptive run at 0.1 s, 1.9e-4 m at 0.05 s).  The rule
+    is about stability, not accuracy: BlueROV2 Heavy's T200 set (a 5e-5 kg m^2 shaft behind a
+    6,000 1/s current loop) under its default PID is stable at the rule's 0.026 s but converges only
+    about linearly in the step (1.2-2.4e-2 m/rad over 20 s; 4e-4 at 0.001 s): pass ``dt`` there.
     """
     probes = probe_states(plant)
     if len(probes) > 1:
