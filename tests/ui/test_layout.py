@@ -1,5 +1,7 @@
 """Every page fits at 1280x800, 1440x900 and 1920x1080: no overlap, no horizontal overflow, nothing clipped.
 
+Each page is opened once and its window resized to the three sizes.
+
 On every page of ``rda_app.pages.PAGES`` and each window size, the boxes of the
 visible widgets (inputs, selects, buttons, sliders, labels), tables, plots,
 headings and messages are measured in the browser (``page.evaluate`` over the
@@ -29,13 +31,15 @@ SIZES = ((1280, 800), (1440, 900), (1920, 1080))
 PROBE = (pathlib.Path(__file__).with_name("layout_probe.js")).read_text(encoding="utf-8")
 #: what to press so that the page shows results, and what shows that it has
 ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",), "sweeps": ("Run sweep",)}
+#: options to choose (in the select offering them) so that the page shows what is hidden by default
+CHOICES = {"pilot": ("Waypoints (table below)",)}
 READY = {"simulate": ".rda-run-summary[data-runs='1']", "analysis": ".rda-analysis-summary[data-runs='1']",
          "designer": ".rda-design-results", "tuner": ".rda-tuner-summary", "about": "h1, h2, h3",
-         "sweeps": ".rda-sweeps-summary[data-runs='1']"}
+         "sweeps": ".rda-sweeps-summary[data-runs='1']", "pilot": ".rda-pilot-waypoints:visible"}
 #: tabs to open and measure too (a dynamic tab is rendered only when shown)
 TABS = {"analysis": ("Frequency response", "Coupling"), "tuner": ("Robustness",)}
-#: elements allowed to scroll horizontally (interactive grids with their own scroll bar)
-SCROLLS = ("tabulator-tableholder",)
+#: elements allowed to scroll horizontally (the designer's component grid: its columns scroll by design)
+SCROLLS = ("tabulator-tableholder in .rda-designer-table",)
 
 
 def full_screenshot(page, path):
@@ -48,24 +52,33 @@ def full_screenshot(page, path):
     page.set_viewport_size(size)
 
 
-#: known problems on pages owned elsewhere, (slug, width) -> reason (reported, not hidden: the test still runs)
+#: known problems on pages owned elsewhere, slug -> reason (reported, not hidden: the test still runs)
 KNOWN = {}
 
 
 def _cases():
     for slug in (p.slug for p in PAGES):
-        for w, h in SIZES:
-            marks = [pytest.mark.xfail(reason=KNOWN[(slug, w)], strict=False)] if (slug, w) in KNOWN else []
-            yield pytest.param(slug, w, h, marks=marks, id=f"{slug}-{w}x{h}")
+        marks = [pytest.mark.xfail(reason=KNOWN[slug], strict=False)] if slug in KNOWN else []
+        yield pytest.param(slug, marks=marks, id=slug)
 
 
-@pytest.mark.parametrize("slug, width, height", list(_cases()))
-def test_page_fits(open_app, slug, width, height):
+@pytest.mark.parametrize("slug", list(_cases()))
+def test_page_fits(open_app, slug):
+    """The page is opened at the smallest size, shows its results, then each tab is measured at every size.
+
+    The window is resized rather than the page reloaded for each size: the layout is responsive (it is
+    laid out again on every resize, which is what a user who widens the window sees), and the page's
+    work (a run, an analysis) is done once instead of three times.
+    """
+    width, height = SIZES[0]
     page = open_app(f"?page={slug}")
     page.set_viewport_size({"width": width, "height": height})
     for button in ACTIONS.get(slug, ()):
         settle(page)
         page.get_by_role("button", name=button, exact=True).click()
+    for option in CHOICES.get(slug, ()):
+        settle(page)
+        page.locator("select").filter(has_text=option).select_option(label=option)
     if slug in READY:
         page.locator(READY[slug]).first.wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
     shots = ARTIFACTS / "layout"
@@ -74,11 +87,13 @@ def test_page_fits(open_app, slug, width, height):
     for tab in (None,) + TABS.get(slug, ()):
         if tab is not None:
             open_tab(page, tab)
-        settle(page)
-        out = page.evaluate(PROBE)
-        where = f"{slug}{'' if tab is None else ' / ' + tab} at {width}x{height}"
-        assert out["count"] > 0, f"{where}: nothing measured"
-        problems += [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
-        name = slug if tab is None else f"{slug}-{tab.split()[0].lower()}"
-        full_screenshot(page, shots / f"{name}-{width}x{height}.png")
+        for width, height in SIZES:
+            page.set_viewport_size({"width": width, "height": height})
+            settle(page)
+            out = page.evaluate(PROBE)
+            where = f"{slug}{'' if tab is None else ' / ' + tab} at {width}x{height}"
+            assert out["count"] > 0, f"{where}: nothing measured"
+            problems += [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
+            name = slug if tab is None else f"{slug}-{tab.split()[0].lower()}"
+            full_screenshot(page, shots / f"{name}-{width}x{height}.png")
     assert not problems, "\n".join(problems)

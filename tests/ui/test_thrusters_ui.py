@@ -14,6 +14,8 @@ import rda_core as rda
 
 pytestmark = pytest.mark.browser
 
+WIDTHS = (1280, 1440, 1920)
+
 
 def column(page, col, name="rda-thrusters-response"):
     return page.evaluate("([name, col]) => { const s = Bokeh.documents[0].get_model_by_name(name);"
@@ -117,25 +119,31 @@ def test_controller_run_is_the_cores_and_a_bad_ramp_rate_is_refused(thrusters):
     page.locator("table.rda-thr-tracking tr[data-mode='power']").first.wait_for(timeout=EVENT_TIMEOUT_MS)
 
 
-@pytest.mark.parametrize("width", [1280, 1440, 1920])
-def test_screenshots(thrusters, width):
+def test_screenshots(thrusters):
+    """Each tab at the three widths (the window is resized, not reloaded), then a controller run."""
     page = thrusters
-    page.set_viewport_size({"width": width, "height": 1200})
-    shot(page, f"thrusters-{width}")
-    page.locator(".bk-tab", has_text="Steady thrust").first.click()
-    page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
-                           " return s && s.data.u_a && s.data.u_a.length > 0 }", timeout=EVENT_TIMEOUT_MS)
-    shot(page, f"thrusters-steady-{width}")
-    page.locator(".bk-tab", has_text="Thrust tracking").first.click()
-    page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for(timeout=EVENT_TIMEOUT_MS)
-    shot(page, f"thrusters-tracking-{width}")
+    steady = ("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
+              " return s && s.data.u_a && s.data.u_a.length > 0 }")
+    tabs = {"": None,
+            "steady-": ("Steady thrust", lambda: page.wait_for_function(steady)),
+            "tracking-": ("Thrust tracking",   # the table is in a shadow root: a locator finds it
+                          lambda: page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for())}
+    for name, tab in tabs.items():
+        if tab is not None:
+            page.locator(".bk-tab", has_text=tab[0]).first.click()
+            tab[1]()
+        for width in WIDTHS:
+            page.set_viewport_size({"width": width, "height": 1200})
+            shot(page, f"thrusters-{name}{width}")
     page.locator(".bk-tab", has_text="Response").first.click()
     n = runs_now(page)
     page.locator(".rda-thr-drive select").select_option(label="Combined torque/power control")
     wait_runs(page, n + 1)
     page.locator(".rda-thr-shape select").select_option(label="Sine")
     wait_runs(page, n + 2)
-    shot(page, f"thrusters-controller-{width}")
+    for width in WIDTHS:
+        page.set_viewport_size({"width": width, "height": 1200})
+        shot(page, f"thrusters-controller-{width}")
 
 
 def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
