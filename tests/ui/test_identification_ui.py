@@ -40,6 +40,14 @@ def short_sweep(page, runs):
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
+def shots_at_widths(page, name):
+    """Screenshots of what the page shows now, at the three widths (the window is resized, not reloaded)."""
+    for width in (1280, 1440, 1920):
+        page.set_viewport_size({"width": width, "height": 1200})
+        shot(page, f"{name}-{width}")
+    page.set_viewport_size({"width": 1440, "height": 1200})
+
+
 @pytest.fixture
 def ident(open_app):
     page = open_app("?page=identification")
@@ -60,20 +68,13 @@ def test_short_sweep_plots_the_cores_points(ident):
     np.testing.assert_allclose(column(page, "gm"), 20 * np.log10(np.abs(fra.response)), rtol=1e-9)
     assert page.locator(".bk-Canvas, canvas").count() > 0
     assert page.locator(".rda-ident-table").count() > 0
+    shots_at_widths(page, "identification")
     # a bad setting is named on the page and nothing runs
     enter(page, ".rda-ident-amplitude", 0)
     page.locator(".rda-ident-run button").first.click()
     page.locator(".rda-ident-error").get_by_text("Amplitude (input unit): must be > 0", exact=False).wait_for(
         timeout=EVENT_TIMEOUT_MS)
     assert page.locator(".rda-ident-summary[data-runs='1']").count() == 1
-
-
-@pytest.mark.parametrize("width", [1280, 1440, 1920])
-def test_screenshots(ident, width):
-    page = ident
-    page.set_viewport_size({"width": width, "height": 1200})
-    short_sweep(page, 1)
-    shot(page, f"identification-{width}")
 
 
 def residuals(page):
@@ -96,6 +97,7 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
                            " return s && s.data.residual && s.data.residual.length === n }", arg=fit.n_windows,
                            timeout=EVENT_TIMEOUT_MS)
     np.testing.assert_allclose(residuals(page), fit.residuals, rtol=1e-9, atol=1e-12)
+    shots_at_widths(page, "identification-damping")
     for text in ("X_uu", "true value", "ci95 low"):
         page.locator(".rda-ident-damping-table").get_by_text(text, exact=True).first.wait_for(timeout=EVENT_TIMEOUT_MS)
     # a CSV with a script for a column name: a message naming the missing column, the script shown as text
@@ -114,15 +116,6 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
     page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(big))
     page.locator(".rda-ident-upload-status").get_by_text("logged runs are limited to", exact=False).wait_for(
         timeout=EVENT_TIMEOUT_MS)
-
-
-@pytest.mark.parametrize("width", [1280, 1920])
-def test_damping_screenshots(ident, width):
-    page = ident
-    page.set_viewport_size({"width": width, "height": 1200})
-    page.locator(".bk-tab", has_text="Damping fit").first.click()
-    damping_fit(page, 1)
-    shot(page, f"identification-damping-{width}")
 
 
 def test_saturation_shows_its_describing_function(ident):
