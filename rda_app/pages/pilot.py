@@ -131,7 +131,7 @@ class PilotPage(pn.viewable.Viewer):
             pn.pane.HTML("<small>Points in NED: x north, y east, z depth (down), metres; each corner is cut by an "
                          "arc of the turning radius.</small>", sizing_mode="stretch_width", margin=(0, 5)),
             self.wp_radius, self.waypoints, sizing_mode="stretch_width", visible=False)
-        self.start = pn.widgets.Toggle(label="Start", value=False, button_type="primary",
+        self.start = pn.widgets.Toggle(label="Start", value=False, color="primary",
                                        css_classes=["rda-pilot-start"], width=110)
         self.reset_button = pn.widgets.Button(label="Reset", css_classes=["rda-pilot-reset"], width=110)
         self.input = PilotInput(sizing_mode="stretch_width")
@@ -451,10 +451,12 @@ class PilotPage(pn.viewable.Viewer):
             pn.pane.Markdown("### Pilot", margin=(0, 5)),
             self.vehicle, self.controller,
             pn.pane.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
-            self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe, self.waypoint_box,
-            pn.Row(self.start, self.reset_button),
+            self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe,
+            # the message above the waypoint box and the Start button, next to the fields it names: below the
+            # waypoint table and the key map it was out of the window at 1280x800
+            self.message, self.waypoint_box, pn.Row(self.start, self.reset_button),
             pn.pane.HTML(key_map_html(), stylesheets=[KEYS_CSS], sizing_mode="stretch_width"),
-            self.message, self.input, width=340)
+            self.input, width=340)
         scope = pn.Column(self.scope_choice, self.scope_pane, sizing_mode="stretch_width")
         return pn.Row(controls, pn.Column(self.plan_pane, scope, sizing_mode="stretch_width"),
                       sizing_mode="stretch_width")

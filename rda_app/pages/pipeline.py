@@ -39,7 +39,7 @@ DEFAULT_CONTROLLER = "NonlinearPID"
 #: job kind (its wall-clock limit is rda_app.jobs' default unless RDA_JOB_LIMITS names it)
 JOB_KIND = "pipeline"
 #: the tables' column headers (narrow column; the note above the table says what they are)
-SHORT_TITLES = {"x north [m]": "x (N) [m]", "y east [m]": "y (E) [m]", "z depth [m]": "z down [m]",
+SHORT_TITLES = {"x north [m]": "x (N) [m]", "y east [m]": "y (E) [m]", "z depth [m]": "z (D) [m]",
                 "seabed depth [m]": "bed depth [m]"}
 
 
@@ -56,8 +56,11 @@ class PointsTable(pn.viewable.Viewer):
         self.title = name
         self.columns = columns
         titles = [c[0] for c in columns]
+        # container_popup=False: no popup editors here (numbers only), and with it Panel adds an empty last
+        # column whose padded cells made the rows ~10 px wider than the table (a clipped last column)
         self.table = pn.widgets.Tabulator(pd.DataFrame(list(rows), columns=titles, dtype=float), show_index=False,
                                           selectable="checkbox", layout="fit_columns", height=190, sortable=False,
+                                          container_popup=False,
                                           sizing_mode="stretch_width", css_classes=[css],
                                           titles={t: SHORT_TITLES.get(t, t) for t in titles},
                                           editors={t: {"type": "number"} for t in titles})

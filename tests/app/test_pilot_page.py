@@ -149,6 +149,8 @@ def test_waypoint_pipe_from_the_table(page):
     page.wp_radius.value = 400.0                              # a radius that does not fit between the points
     assert "Pilot settings" in page.message.text and "radius" in page.message.text and page.sim is not moved
     kept = page.sim
+    page.wp_radius.value = 1e300                              # refused by the field's range, named, not clipped
+    assert "Turning radius [m]: must be between 0 and 500 m, got 1e+300" in page.message.text and page.sim is kept
     page.wp_radius.value = 5.0
     assert page.message.visible is False and page.sim is not kept
     page.pipe.value = "None"

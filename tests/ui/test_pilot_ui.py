@@ -6,6 +6,7 @@ import time
 
 import pytest
 from conftest import Checked
+from playwright.sync_api import expect
 
 pytestmark = pytest.mark.browser
 
@@ -98,3 +99,33 @@ def test_a_waypoint_pipe_from_the_table(open_app):
     page.wait_for_function("() => { const d = Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data;"
                            " const n = d.north.length; return n > 2 && Math.abs(d.north[n - 1] - 80) < 1e-6"
                            " && Math.abs(d.east[n - 1] - 20) < 1e-6 }", timeout=60_000)
+
+
+PIPE_JS = "() => Array.from(Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data.north)"
+
+
+def test_a_huge_turning_radius_is_named_in_view_and_the_run_kept(open_app):
+    """A turning radius of 1e300 m reaches the server unclipped and is refused with a message naming the field,
+    in the window (at 1280x800 it was below the table and the key map, out of view); the pipe drawn is kept,
+    and a good radius is taken again."""
+    page = open_app("?page=pilot")
+    page.set_viewport_size({"width": 1280, "height": 800})
+    page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)
+    page.locator("select").filter(has_text="Waypoints").select_option(label="Waypoints (table below)")
+    page.locator(".rda-pilot-waypoints:visible").wait_for(timeout=60_000)
+    page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data.north.at(-1) === 80")
+    pipe = page.evaluate(PIPE_JS)
+    box = page.locator(".rda-pilot-wp-radius input")
+    box.fill("1e300")
+    box.press("Enter")
+    message = page.locator(".rda-pilot-message .rda-message[role='alert']")
+    message.get_by_text("Turning radius [m]: must be between 0 and 500 m, got 1e+300", exact=False).wait_for(
+        timeout=60_000)
+    expect(message).to_be_in_viewport()
+    assert box.input_value() == "1e+300"                        # shown as typed, not clipped to a bound
+    assert page.evaluate(PIPE_JS) == pipe                       # the run and its pipe are kept
+    box.fill("7.5")
+    box.press("Enter")
+    message.wait_for(state="hidden", timeout=60_000)
+    page.wait_for_function(f"([old]) => {{ const n = ({PIPE_JS})(); return n.length !== old.length"
+                           " || n.some((v, i) => v !== old[i]) }", arg=[pipe], timeout=60_000)
