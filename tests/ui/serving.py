@@ -67,15 +67,20 @@ class Server:
         self.proc = subprocess.Popen([panel_executable(), *argv[1:]], cwd=REPO, env=full_env,
                                      stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
 
-    def wait_http(self, path="", timeout=60.0):
-        """Wait until ``GET path`` answers 200; return the body."""
+    def wait_http(self, path="", timeout=120.0):
+        """Wait until ``GET path`` answers 200; return the body.
+
+        A refused connection (the server not listening yet) is retried; a request the server has
+        accepted is given the rest of ``timeout`` to answer: a page rendered by a busy server is slow,
+        and abandoning it only makes the server render it again.
+        """
         deadline = time.monotonic() + timeout
         last = None
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"panel serve exited with {self.proc.returncode}:\n{self.log()}")
             try:
-                with urllib.request.urlopen(self.url + path, timeout=5) as resp:
+                with urllib.request.urlopen(self.url + path, timeout=max(1.0, deadline - time.monotonic())) as resp:
                     if resp.status == 200:
                         return resp.read().decode("utf-8", "replace")
             except OSError as exc:

@@ -27,6 +27,8 @@ from serving import ARTIFACTS, REPO, Server, free_port, panel_executable, quick_
 from waiting import EVENT_TIMEOUT_MS
 
 DOCKERFILE = REPO / "Dockerfile"
+#: bound [ms] of a wait that includes compiling kernels into an empty cache (a fresh container)
+COLD_COMPILE_MS = 600_000
 CONSTRAINTS = REPO / "docker" / "constraints.txt"
 RUNTIME = ("numpy", "scipy", "control", "slycot", "panel", "bokeh", "param", "tomli-w")
 
@@ -339,7 +341,12 @@ def test_image_env_and_read_only_root_serve_the_app(read_only_server):
 
 @pytest.mark.browser
 def test_read_only_root_runs_jobs(read_only_server, browser):
-    """A simulation and an analysis (worker processes, compiled kernels, caches in /tmp) work."""
+    """A simulation and an analysis (worker processes, compiled kernels, caches in /tmp) work.
+
+    The container's caches start empty (a tmpfs /tmp), so the first Run compiles every kernel the
+    worker needs: minutes on a loaded 2-core machine.  That is waited for with a bound of its own
+    (:data:`COLD_COMPILE_MS`), which only turns a hang into a failure.
+    """
     context = browser.new_context()
     page = context.new_page()
     try:
@@ -347,11 +354,11 @@ def test_read_only_root_runs_jobs(read_only_server, browser):
                                          timeout=EVENT_TIMEOUT_MS):
             page.goto(read_only_server.url + "app")
         page.get_by_role("button", name="Run", exact=True).click()
-        page.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=120_000)
+        page.locator(".rda-run-summary[data-runs='1']").wait_for(timeout=COLD_COMPILE_MS)
         assert not page.locator(".rda-run-error").is_visible()
         page.goto(read_only_server.url + "app?page=analysis")
         page.get_by_role("button", name="Analyse", exact=True).click()
-        page.locator(".rda-analysis-summary[data-runs='1']").wait_for(timeout=120_000)
+        page.locator(".rda-analysis-summary[data-runs='1']").wait_for(timeout=COLD_COMPILE_MS)
     finally:
         context.close()
     log = read_only_server.log()
