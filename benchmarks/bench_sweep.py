@@ -3,8 +3,10 @@
 Monte Carlo of RRC ROV II under the paper's PID over 100 s (the default bounds),
 ``N`` samples (default 100,000; CI runs ``--samples 4000``):
 
-1. the single-process batched run (one chunk, numba's threads);
-2. the same samples in chunks on a ``dask.distributed`` LocalCluster of this
+1. the single-process batched run (one chunk, numba's threads: already every CPU);
+2. the same run on one numba thread (what one CPU does: the baseline a cluster's
+   speed-up per CPU is measured against);
+3. the same samples in chunks on a ``dask.distributed`` LocalCluster of this
    machine (one worker per CPU, one thread each), checked bit for bit against 1;
 
 and prints samples x simulated seconds per wall second for each, their ratio,
@@ -44,13 +46,20 @@ def main():
     ap.add_argument("--chunk", type=int, default=None)
     args = ap.parse_args()
     import distributed
+    import numba
     n, cpus = args.samples, os.cpu_count()
     print(f"RDA sweep benchmark on {platform.machine()} CPython {platform.python_version()}, {cpus} CPUs, "
           f"{n:,} samples x {T_FINAL:g} s; {load()}")
     rov = rda.vehicles.load("rrc_rov2")
     run(rov, 8)                                       # kernels loaded
     single, wall1 = run(rov, n)
-    print(f"single process, one batch:   {wall1:8.2f} s  {n * T_FINAL / wall1:12,.0f} sample-s per s")
+    print(f"single process, one batch:   {wall1:8.2f} s  {n * T_FINAL / wall1:12,.0f} sample-s per s"
+          f"  ({numba.get_num_threads()} numba threads)")
+    numba.set_num_threads(1)
+    one, wall0 = run(rov, n)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    print(f"single process, one thread:  {wall0:8.2f} s  {n * T_FINAL / wall0:12,.0f} sample-s per s"
+          f"  (bit for bit: {np.array_equal(single.x, one.x)})")
     # one numba thread per worker: the workers, not numba's threads, share the CPUs
     t0 = time.perf_counter()
     with distributed.LocalCluster(n_workers=cpus, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -63,7 +72,8 @@ def main():
         same = np.array_equal(single.x, dist.x) and np.array_equal(single.passed, dist.passed)
         print(f"LocalCluster, chunks of {chunk}: {wall2:8.2f} s  {n * T_FINAL / wall2:12,.0f} sample-s per s"
               f"  (bit for bit: {same})")
-        print(f"cluster / single process:    {wall1 / wall2:8.2f} x")
+        print(f"cluster / single process:    {wall1 / wall2:8.2f} x  (against its {numba.get_num_threads()} threads)")
+        print(f"cluster / one thread:        {wall0 / wall2:8.2f} x  (on {cpus} CPUs)")
         k = 20 * cpus
         _, serial = run(rov, k, t_final=1.0, chunk_size=1)
         _, spread = run(rov, k, t_final=1.0, executor=client, chunk_size=1)
