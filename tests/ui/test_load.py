@@ -60,7 +60,6 @@ TIMEOUT_MS = 300_000
 #: Chromium switches: timers of a page not in front run at their own rate
 UNTHROTTLED = ["--disable-background-timer-throttling", "--disable-renderer-backgrounding",
                "--disable-backgrounding-occluded-windows"]
-SESSIONS_LINE = re.compile(r"/app has (\d+) sessions")
 
 #: note, on the page's clock, now (t0) and when the ColumnDataSource ``source`` next changes (t1); also
 #: the largest queue position (``data-position``) the page's status lines show meanwhile
@@ -166,8 +165,10 @@ def _wait_until(predicate, what, timeout_s=TIMEOUT_MS / 1000):
 
 def _wait_sessions_gone(server, since):
     """Wait for the server's own count of sessions, logged after log offset ``since``, to be 0."""
+    line = re.compile(rf"\[pid {server.proc.pid}\]\s+/app has (\d+) sessions")   # this server's, none other's
+
     def none():
-        counts = SESSIONS_LINE.findall(server.log()[since:])
+        counts = line.findall(server.log()[since:])
         return bool(counts) and counts[-1] == "0"
     _wait_until(none, "the server still counts sessions")
     _wait_until(lambda: not job_workers(server.proc.pid), "job workers still running")
