@@ -306,8 +306,5 @@ def test_a_classroom_on_one_server(server, unthrottled):
     assert max(positions) >= 1, "with a wave larger than the pool, some Run must have waited in the queue"
     assert not left, f"worker processes left after the sessions closed: {left}"
     assert after_again <= after + share, lines[4]
-    if _pct(run_s, 95) > P95_LIMIT_S and load[0] > 2 * (os.cpu_count() or 1):
-        pytest.xfail(f"p95 of Run -> plots {_pct(run_s, 95):.1f} s on a machine at load average {load[0]:.0f} with "
-                     f"{os.cpu_count()} CPUs (shared): reported in test-artifacts/load-latency.txt, judged only "
-                     "when the load average is below twice the CPU count")
+    # the target, asserted whatever the load: the class's own 30 pages load the machine too
     assert _pct(run_s, 95) <= P95_LIMIT_S, lines[2]
