@@ -5,10 +5,10 @@ compiled kernels from the cache (a few hundred ms); tests assert behaviour,
 and time belongs in the benchmarks.
 
 Parallel runs (``pytest -n auto --dist loadgroup``, the README's test command):
-every test that uses the real app server (the ``app_server`` fixture, also
-through ``open_app``) is in one ``xdist_group``, so one worker runs them all
-against one ``panel serve`` and one Chromium; every other test file is a group
-of its own, so a file's module and session fixtures, and the plant kernels its
+the test files that use the real app server (the ``app_server`` fixture, also
+through ``open_app``) are dealt into two xdist groups, so each of the two workers
+runs half of them against its own ``panel serve`` and Chromium; every other
+test file is a group of its own, so a file's module and session fixtures, and the plant kernels its
 tests compile, are built once, by one worker.  Without ``-n`` the marks do
 nothing.  The groups are handed out longest first (:func:`schedule_rank`, with
 xdist's own reordering by test count turned off in ``addopts``): by count, a
@@ -32,28 +32,36 @@ settings.register_profile("rda", deadline=None)
 settings.load_profile("rda")
 
 ROOT = Path(__file__).resolve().parents[1]
-#: the xdist group of the tests that share the session's app server and browser
+#: the xdist groups of the tests that use an app server (each group: one worker, one server, one browser)
 APP_SERVER_GROUP = "app_server"
+#: how many such groups: one per worker of this 2-core machine, so that the browser work is shared
+APP_SERVER_GROUPS = 2
 
 
-def xdist_group_of(item):
-    """The group an item is scheduled in: the app server's, or its own file's."""
-    if "app_server" in getattr(item, "fixturenames", ()):
-        return APP_SERVER_GROUP
-    return item.path.relative_to(ROOT).as_posix()
+def uses_app_server(item):
+    return "app_server" in getattr(item, "fixturenames", ())
+
+
+def xdist_groups(items):
+    """Each item's group: the app-server files dealt in turn into :data:`APP_SERVER_GROUPS` groups
+    (in name order), every other file a group of its own."""
+    server_files = sorted({item.path for item in items if uses_app_server(item)})
+    dealt = {path: f"{APP_SERVER_GROUP}-{k % APP_SERVER_GROUPS}" for k, path in enumerate(server_files)}
+    return {item.nodeid: dealt[item.path] if uses_app_server(item) else item.path.relative_to(ROOT).as_posix()
+            for item in items}
 
 
 def schedule_rank(item):
     """Longest work first (the order the groups are handed to the workers, ``--no-loadscope-reorder``):
-    the app server's group, then the files that start servers of their own (tests/ui), then the app's
+    the app server's groups, then the files that start servers of their own (tests/ui), then the app's
     tests, then the core's many short files, which fill the workers' last minutes evenly."""
-    group = xdist_group_of(item)
-    if group == APP_SERVER_GROUP:
+    if uses_app_server(item):
         return 0
     return {"ui": 1, "app": 2}.get(item.path.parent.name, 3)
 
 
 def pytest_collection_modifyitems(config, items):
+    groups = xdist_groups(items)
     for item in items:
-        item.add_marker(pytest.mark.xdist_group(xdist_group_of(item)))
+        item.add_marker(pytest.mark.xdist_group(groups[item.nodeid]))
     items.sort(key=schedule_rank)   # stable: a file's tests keep their order
