@@ -161,7 +161,7 @@ class ThrustersPage(pn.viewable.Viewer):
         # a hidden tab) follows in a thread in a server, so opening the page does not wait for it
         self.update(tracking=not _in_server())
         if _in_server():
-            pn.state.execute(self._tracking_later)
+            pn.state.execute(self._update_tracking)
 
     # ------------------------------------------------------------------ models and parameters
     def base(self, name):
@@ -471,21 +471,13 @@ class ThrustersPage(pn.viewable.Viewer):
                 if self._pending:
                     continue
                 with_document_lock(self._show_steady, steady)
-                job = self._tracking_job()
-                if job is None:
-                    continue
-                key, th, tspec = job
-                try:
-                    rows = await asyncio.to_thread(tm.tracking, th, tspec)
-                except Exception as exc:  # noqa: BLE001
-                    with_document_lock(self.track_alert.show, describe("Thrust tracking", exc))
-                    continue
-                with_document_lock(self._show_tracking, key, tspec, rows)
+                await self._update_tracking()
         finally:
             self._loop_running = False
 
-    async def _tracking_later(self):
-        """The tracking table of the opening settings, in a thread (see ``__init__``)."""
+    async def _update_tracking(self):
+        """The tracking table of the current settings, in a thread (the opening table, see ``__init__``, and
+        after each change's steady curves)."""
         job = self._tracking_job()
         if job is None:
             return
