@@ -599,6 +599,10 @@ class Job:
                   _exit_reason(proc.exitcode))
         return JobCrashed(ref, f"the worker process stopped unexpectedly ({_exit_reason(proc.exitcode)})")
 
+    def _lost(self, proc):
+        """What a worker that ended without reporting means: the job's Cancel if it was asked for, else a crash."""
+        return self._cancelled("cancelled (worker terminated)") if self.cancel.is_set() else self._died(proc)
+
     async def run(self, target, args=(), on_part=None, on_progress=None, poll=0.02, timeout=None,
                   on_queue=None, check=check_request):
         """Run ``target(*args, report, cancel)`` in a worker process of the pool.
@@ -704,9 +708,7 @@ class Job:
                 try:
                     warm.submit(target, args)
                 except (BrokenPipeError, ConnectionError, OSError):  # it ended since (e.g. its session closed)
-                    if self.cancel.is_set():
-                        raise self._cancelled("cancelled (worker terminated)") from None
-                    raise self._died(proc) from None
+                    raise self._lost(proc) from None
             status, payload, parts = await self._collect(proc, conn, flag, on_part, on_progress, poll, limit_s)
             clean = True
         finally:
@@ -766,9 +768,7 @@ class Job:
                     status, payload = await asyncio.to_thread(conn.recv)
                 except EOFError:  # the worker died before it could report (e.g. at start-up)
                     await asyncio.to_thread(proc.join, 1.0)
-                    if self.cancel.is_set():
-                        raise self._cancelled("cancelled (worker terminated)") from None
-                    raise self._died(proc) from None
+                    raise self._lost(proc) from None
                 if status != "part":
                     return status, payload, parts
                 parts.append(payload)
@@ -776,9 +776,7 @@ class Job:
                     on_part(payload)
                 continue
             if not proc.is_alive() and not conn.poll():
-                if self.cancel.is_set():
-                    raise self._cancelled("cancelled (worker terminated)")
-                raise self._died(proc)
+                raise self._lost(proc)
             if time.monotonic() - started > limit_s:
                 raise JobTimeout(f"took longer than {limit_s:g} s, the limit for a {self.kind} job "
                                  "on this server, and was stopped")
