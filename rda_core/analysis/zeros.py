@@ -91,8 +91,15 @@ def transmission_zeros(system, tol=STAIRCASE_TOL, nrank=None):
                 f"{sys.ninputs} input and {sys.noutputs} output combinations.")
     invariant = np.sort_complex(np.asarray(sys.zeros(), dtype=complex))
     minimal = ct.minreal(sys, tol=tol, verbose=False) if sys.nstates else sys
-    transmission = np.sort_complex(np.asarray(minimal.zeros(), dtype=complex)) if minimal.nstates else \
-        np.array([], dtype=complex)
+    if minimal.nstates == sys.nstates:
+        # already minimal: its invariant zeros are its transmission zeros.  The zeros of minreal's
+        # transformed copy are not used: its rounding can turn an infinite zero into a huge finite one
+        # (measured: -4.6e12 for the RRC ROV II with thrusters, on one CPU and not another)
+        transmission = invariant
+    elif minimal.nstates:
+        transmission = np.sort_complex(np.asarray(minimal.zeros(), dtype=complex))
+    else:
+        transmission = np.array([], dtype=complex)
     decoupling = np.sort_complex(_remove_matches(invariant, transmission, 1e-4))
     return Zeros(transmission=transmission, invariant=invariant, decoupling=decoupling,
                  minimal_order=minimal_order, rank_deficient=not nrank.full, note=note)
