@@ -1,37 +1,42 @@
-"""A classroom's load on one ``panel serve``: 30 browser sessions, each running the Simulate page's
-paper example and moving a tuner gain.
+"""A classroom's load on one ``panel serve``: 30 sessions, each running the Simulate page's paper
+example and moving a tuner gain.
 
 Run it alone: ``.venv/bin/python -m pytest tests/ui/test_load.py -m load -q -s`` (it is marked
-``load`` and left out of the default run by ``addopts``: 30 Chromium sessions take minutes on a shared
-2-core machine).  ``RDA_LOAD_SESSIONS`` and ``RDA_LOAD_WAVE`` change the number of sessions and how
-many press Run at the same moment.
+``load`` and left out of the default run by ``addopts``).  ``RDA_LOAD_SESSIONS`` and ``RDA_LOAD_WAVE``
+change the number of sessions and how many act at the same moment.
 
-Why Playwright and not scripted websocket clients: Bokeh's Python client (``pull_session``) cannot
-apply this app's patches (a patch refers to a model the client document never received, a
-``can't resolve reference`` error), and a hand-written client of Bokeh's protocol would test that
-client rather than the app.  The sessions are real pages in one Chromium, one context each, all
-open together; they act in waves (a class does not click in the same millisecond), and every
-latency is measured by the page's own clock (``performance.now()`` from the click to the plot's
-new data), so the order in which this test visits the pages does not inflate it.  The pages' timers
-are not throttled (a page that is not in front would otherwise check for new data once a second).
+The class's sessions are scripted websocket clients (:mod:`ws_session`): each loads the page over HTTP,
+opens its session's websocket and sends what a page sends (clicks, a typed value), without drawing.
+In a classroom each browser draws on its student's machine; 30 Chromium pages on the server's own two
+cores measured Chromium instead (ten Simulate runs at once: 34.7 s of CPU in the pages, 1.4 s in the
+server, 0.9 s in its workers; p95 of Run-to-plots 23 s for 30 pages, almost all of it the pages').  One
+real page goes first and does every step in Chromium: nothing on it may log an error or a warning or
+request anything outside localhost.  The sessions act in waves (a class does not click in the same
+millisecond): a wave presses Paper example, then all of it presses Run at once; later the wave opens
+the tuner, loads its paper preset and types its own gains at once.  A latency runs from the moment
+the click (or the value) left the client to the arrival of the patch that gives the session its own
+correct result.
 
-Checked: every session gets its own correct result (its gain's response equals ``rda.simulate`` of
-that gain, bit for bit: no cross-session leakage); no page requests anything outside localhost, nor
-logs an error or a warning; p95 of Run-to-plots <= 5 s; the overflow waits in the queue with its
-position shown (``RDA_MAX_WORKERS=2``); once the sessions closed (the server's own count of sessions
-is 0) no worker process is left, and the server's memory is released: Python's allocator keeps
-the pages the closed sessions used (measured: 5 sessions took 65 MiB, 52 MiB stayed; a second class
-of 5 then needed 2 MiB more), so the test runs one more wave after the class and requires that it
-leaves the server's resident memory no more than one session's share of the class's growth above
-where the class left it (a kept session would add its whole share per session).  The baseline (one
-session that did the same steps and closed: imports, compiled plants, Panel's caches) and the peak
-are reported.  Percentiles and memory are written to test-artifacts/load-latency.txt.
+Checked: every session gets its own correct result (Simulate: the paper example's ``z`` equal to
+``rda.simulate``'s, bit for bit; tuner: its own gain's response equal to ``rda.simulate`` of that gain;
+no cross-session leakage); the server sends no ERROR message and logs no traceback; p95 of
+Run-to-plots <= 5 s; the overflow waits in the queue with its position shown (``RDA_MAX_WORKERS=2``);
+once the sessions closed (the server's own count of sessions is 0) no worker process is left, and
+the server's memory is released: Python's allocator keeps the pages the closed sessions used
+(measured: 5 sessions took 65 MiB, 52 MiB stayed; a second class of 5 then needed 2 MiB more), so the
+test runs one more wave after the class and requires that it leaves the server's resident memory no
+more than one session's share of the class's growth above where the class left it (a kept session
+would add its whole share per session).  The baseline (the real page's session, closed: imports,
+compiled plants, Panel's caches) and the peak are reported.  Percentiles and memory are written to
+test-artifacts/load-latency.txt.
 
 The server runs with Bokeh's default session lifetimes, as users run it: a shorter
 ``--unused-session-lifetime`` discards sessions whose websocket is slow to arrive on a loaded
 server, and Bokeh then builds each of them a second time.
 """
 
+import asyncio
+import concurrent.futures
 import itertools
 import os
 import re
@@ -43,6 +48,7 @@ import pytest
 from conftest import CHROMIUM, CHROMIUM_ARGS, Checked
 from serving import ARTIFACTS, Server, free_port, job_workers, quick_start_argv, server_tracebacks
 from waiting import settle
+from ws_session import open_session
 
 import rda_core as rda
 
@@ -53,10 +59,12 @@ WAVE = int(os.environ.get("RDA_LOAD_WAVE", "10"))
 MAX_WORKERS = 2
 P95_LIMIT_S = 5.0
 PAPER = [0.5, 0, 1, 0, 0, 0]
+PAPER_KP_Z = rda.control.PAPER_GAINS["Kp"][2]
 #: how often [ms] the server logs its count of sessions (Bokeh's stats line, at log level debug)
 STATS_MS = 1000
 #: bound of every wait [ms] (30 pages on a shared 2-core machine)
 TIMEOUT_MS = 300_000
+TIMEOUT_S = TIMEOUT_MS / 1000
 #: Chromium switches: timers of a page not in front run at their own rate
 UNTHROTTLED = ["--disable-background-timer-throttling", "--disable-renderer-backgrounding",
                "--disable-backgrounding-occluded-windows"]
@@ -209,26 +217,6 @@ def _tune(sessions, gains, gain_s):
             gain_s.append(_result(c.page)[0])
 
 
-def _not_their_own(sessions, gains):
-    """The gains whose session does not show exactly ``rda.simulate`` of that gain (cross-session leakage)."""
-    rov = rda.vehicles.load("rrc_rov2")
-    wrong = []
-    for (_, c), g in zip(sessions, gains):
-        pid = rda.control.PID(Kp=[11, 11, g, 1], Ki=[2, 4, 1, 2], Kd=[1, 1, 2, 1])
-        expected = rda.simulate(rov, 100.0, controller=pid, setpoint=PAPER)["z"].tolist()
-        try:                              # the last response shown (a superseded one may come first)
-            c.page.wait_for_function(
-                "(last) => { const z = Bokeh.documents[0].get_model_by_name('rda-tuner-response').data.z;"
-                " return z.length > 0 && z[z.length - 1] === last }", arg=expected[-1], timeout=60_000)
-        except Exception:  # noqa: BLE001 - reported below with the others
-            pass
-        z = c.page.evaluate("() => Array.from(Bokeh.documents[0].get_model_by_name('rda-tuner-response')"
-                            ".data.z)")
-        if z != expected:
-            wrong.append(g)
-    return wrong
-
-
 def _close(server, sessions):
     """Close every session's context; wait until the server has discarded them and their workers are gone."""
     since = len(server.log())
@@ -237,74 +225,180 @@ def _close(server, sessions):
     _wait_sessions_gone(server, since)
 
 
+# ---------------------------------------------------------------------------- the class: scripted sessions
+def _paper_z():
+    """``z`` of the Simulate page's paper example, as ``rda.simulate`` computes it."""
+    rov = rda.vehicles.load("rrc_rov2")
+    return rda.simulate(rov, 100.0, controller=rda.control.PID(**rda.control.PAPER_GAINS), setpoint=PAPER)["z"].tolist()
+
+
+def _gain_z(g):
+    """``z`` of the tuner's paper preset with heave gain Kp_z = ``g``, as ``rda.simulate`` computes it."""
+    rov = rda.vehicles.load("rrc_rov2")
+    pid = rda.control.PID(Kp=[11, 11, g, 1], Ki=[2, 4, 1, 2], Kd=[1, 1, 2, 1])
+    return rda.simulate(rov, 100.0, controller=pid, setpoint=PAPER)["z"].tolist()
+
+
+def _shows(session, source, z):
+    """Whether ``session``'s source ``source`` holds exactly ``z``."""
+    if session.source(source) is None:
+        return False
+    try:
+        return session.column(source, "z") == z
+    except KeyError:
+        return False
+
+
+def _position(session, seen):
+    """Note the largest queue position (``data-position``) ``session``'s texts show now, in ``seen[0]``."""
+    for text in session.texts():
+        for found in POSITION.findall(text):
+            seen[0] = max(seen[0], int(found))
+
+
+def _visible(session, css_class):
+    """Whether a model of ``session`` with ``css_class`` is visible."""
+    return any(css_class in (m["attributes"].get("css_classes") or []) and m["attributes"].get("visible") is True
+               for m in session.models.values())
+
+
+POSITION = re.compile(r'data-position=(?:"|&quot;)(\d+)')
+
+
+async def _open_class(url, n):
+    """``n`` scripted sessions, opened a wave at a time (each wave's pages load together)."""
+    sessions = []
+    for wave in _waves(range(n)):
+        sessions += await asyncio.gather(*(open_session(url) for _ in wave))
+    return sessions
+
+
+async def _class_simulates(sessions, z, run_s, positions):
+    """Paper example pressed by a wave of sessions, then Run by all of them at once; each waits for its own
+    result."""
+    async def preset(s):
+        await s.click(s.one(type="Button", label="Paper example"))
+        await s.until(lambda: _visible(s, "rda-paper-note"), "the paper example's note", TIMEOUT_S)
+
+    async def one(s):
+        seen = [0]
+        t0 = await s.click(s.one(type="Button", label="Run"))
+        t1 = await s.until(lambda: _position(s, seen) or _shows(s, "rda-results", z), "Run: the paper example's z",
+                           TIMEOUT_S)
+        await s.until(lambda: any("rda-run-summary" in t for t in s.texts()), "Run: the run's summary", TIMEOUT_S)
+        return t1 - t0, seen[0]
+    for wave in _waves(sessions):
+        await asyncio.gather(*(preset(s) for s in wave))
+        for seconds, position in await asyncio.gather(*(one(s) for s in wave)):
+            run_s.append(seconds)
+            positions.append(position)
+
+
+async def _class_tunes(sessions, gains, expected, z, gain_s):
+    """The Controller tuner's paper preset, then each session types its own Kp (heave), a wave at once."""
+    def kp_z(s):
+        entry = sorted(set(s.inside("rda-tuner-gains", "Spinner")) & set(s.inside("rda-gain-Kp-z", "Spinner")))
+        return entry[0] if len(entry) == 1 else None
+
+    async def preset(s):
+        nav = next(i for i in s.find(type="RadioButtonGroup")
+                   if "Controller tuner" in s.models[i]["attributes"]["labels"])
+        await s.set(nav, "active", s.models[nav]["attributes"]["labels"].index("Controller tuner"))
+        await s.until(lambda: s.find(type="Button", label="Paper preset"), "the tuner's paper preset button", TIMEOUT_S)
+        await s.click(s.one(type="Button", label="Paper preset"))
+        # the preset shown: its heave gain in the box, its response (the paper example's z) in the plot
+        await s.until(lambda: kp_z(s) and s.models[kp_z(s)]["attributes"].get("value") == PAPER_KP_Z
+                      and _shows(s, "rda-tuner-response", z), "the paper preset's response", TIMEOUT_S)
+
+    async def typed(s, g):
+        t0 = await s.set(kp_z(s), "value", g)
+        t1 = await s.until(lambda: _shows(s, "rda-tuner-response", expected[g]), f"Kp_z = {g:g}: its own response",
+                           TIMEOUT_S)
+        return t1 - t0
+    for wave in _waves(list(zip(sessions, gains))):
+        await asyncio.gather(*(preset(s) for s, _ in wave))
+        gain_s += await asyncio.gather(*(typed(s, g) for s, g in wave))
+
+
+async def _close_class(server, sessions):
+    since = len(server.log())
+    for s in sessions:
+        s.close()
+    await asyncio.to_thread(_wait_sessions_gone, server, since)
+
+
+async def _a_class(server, url, gains, expected, z):
+    """Open ``len(gains)`` scripted sessions together, simulate, tune, close; returns the figures."""
+    pid = server.proc.pid
+    run_s, gain_s, positions, samples, errors = [], [], [], [], []
+    t_start = time.monotonic()
+    sessions = await _open_class(url, len(gains))
+    try:
+        t_open = time.monotonic() - t_start
+        samples.append(_rss_mib(pid))
+        await _class_simulates(sessions, z, run_s, positions)
+        samples.append(_rss_mib(pid))
+        await _class_tunes(sessions, gains, expected, z, gain_s)
+        samples.append(_rss_mib(pid))
+        errors = [e for s in sessions for e in s.errors]
+    finally:
+        await _close_class(server, sessions)
+    return {"run_s": run_s, "gain_s": gain_s, "positions": positions, "samples": samples, "errors": errors,
+            "t_open": t_open, "elapsed": time.monotonic() - t_start}
+
+
+def _run(coroutine):
+    """Run ``coroutine`` in an event loop of its own thread (Playwright's sync API holds this thread's)."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coroutine).result()
+
+
 def test_a_classroom_on_one_server(server, unthrottled):
     url = server.url + "app?page=simulate"
     pid = server.proc.pid
     gains = _own_gains(SESSIONS + 1 + min(WAVE, SESSIONS))     # every session its own heave gain
     warm_gain, again_gains, gains = gains[SESSIONS], gains[SESSIONS + 1:], gains[:SESSIONS]
-    # one session first, the same steps, closed: what stays after it (imports, compiled plants, caches) is the baseline
+    expected = {g: _gain_z(g) for g in gains + again_gains}
+    z = _paper_z()
+    # one real page first, the same steps, closed: what stays after it (imports, compiled plants, caches) is the
+    # baseline; the page also checks that nothing on it logs a problem or leaves localhost
     warm = _open_wave(unthrottled, url, 1)
     _simulate(warm, [], [])
     _tune(warm, [warm_gain], [])
-    warm_problems = list(warm[0][1].errors)
+    problems = list(warm[0][1].errors)
     _close(server, warm)
     baseline = _rss_mib(pid)
 
-    sessions = []
-    run_s, gain_s, positions, samples = [], [], [], []
-    t_start = time.monotonic()
-    try:
-        for wave in _waves(range(SESSIONS)):                     # 30 sessions open together, a wave at a time
-            sessions.extend(_open_wave(unthrottled, url, len(wave)))
-        t_open = time.monotonic() - t_start
-        samples.append(_rss_mib(pid))
-        phases = {"open": sum(len(c.errors) for _, c in sessions)}
-        _simulate(sessions, run_s, positions)
-        samples.append(_rss_mib(pid))
-        phases["simulate"] = sum(len(c.errors) for _, c in sessions)
-        _tune(sessions, gains, gain_s)
-        samples.append(_rss_mib(pid))
-        phases["tuner"] = sum(len(c.errors) for _, c in sessions)
-        wrong = _not_their_own(sessions, gains)
-        problems = warm_problems + [e for _, c in sessions for e in c.errors]
-    finally:
-        _close(server, sessions)
-    elapsed = time.monotonic() - t_start
+    cls = _run(_a_class(server, url, gains, expected, z))
     left = job_workers(pid)
-    peak = max(samples + [_rss_mib(pid, "VmHWM")])
+    peak = max(cls["samples"] + [_rss_mib(pid, "VmHWM")])
     after = _rss_mib(pid)
-    # one more wave, the same steps: the memory the class left must be reused, not added to
-    again = _open_wave(unthrottled, url, len(again_gains))
-    try:
-        _simulate(again, [], [])
-        _tune(again, again_gains, [])
-        problems += [e for _, c in again for e in c.errors]
-    finally:
-        _close(server, again)
+    again = _run(_a_class(server, url, again_gains, expected, z))  # the memory the class left must be reused
     after_again = _rss_mib(pid)
     share = (peak - baseline) / SESSIONS
     load = os.getloadavg()
-    lines = [f"{SESSIONS} sessions (waves of {WAVE}) on one panel serve, RDA_MAX_WORKERS={MAX_WORKERS}, "
+    run_s, gain_s, positions = cls["run_s"], cls["gain_s"], cls["positions"]
+    lines = [f"{SESSIONS} scripted sessions (waves of {WAVE}) on one panel serve, RDA_MAX_WORKERS={MAX_WORKERS}, "
              f"{os.cpu_count()} CPUs; load average at the end {load[0]:.1f} {load[1]:.1f} {load[2]:.1f} (uptime)",
-             f"opening the {SESSIONS} sessions: {t_open:.1f} s; whole test {elapsed:.0f} s"]
-    for name, values in (("Simulate: Run -> plots", run_s), ("Tuner: gain typed -> plot data", gain_s)):
+             f"opening the {SESSIONS} sessions: {cls['t_open']:.1f} s; the class {cls['elapsed']:.0f} s"]
+    for name, values in (("Simulate: Run -> plot data", run_s), ("Tuner: gain typed -> plot data", gain_s)):
         lines.append(f"{name}: p50 {_pct(values, 50):.2f} s, p95 {_pct(values, 95):.2f} s, max {max(values):.2f} s "
                      f"(mean {statistics.mean(values):.2f} s, n = {len(values)})")
-    lines.append(f"server memory (RSS): baseline {baseline:.0f} MiB (one session served and closed), peak {peak:.0f} "
-                 f"MiB, after the {SESSIONS} sessions closed {after:.0f} MiB, after {len(again)} more sessions "
+    lines.append(f"server memory (RSS): baseline {baseline:.0f} MiB (one page served and closed), peak {peak:.0f} "
+                 f"MiB, after the {SESSIONS} sessions closed {after:.0f} MiB, after {len(again_gains)} more sessions "
                  f"served and closed {after_again:.0f} MiB (allowed {after + share:.0f} MiB: one session's share "
                  f"{share:.1f} MiB)")
-    lines.append(f"browser problems after each phase (cumulative): {phases}; job workers left: {len(left)}")
+    lines.append(f"server ERROR messages: {len(cls['errors']) + len(again['errors'])}; problems on the real page: "
+                 f"{len(problems)}; job workers left: {len(left)}")
     lines.append(f"largest queue position shown: {max(positions)}; sessions that saw the queue: "
                  f"{sum(p > 0 for p in positions)}")
     ARTIFACTS.mkdir(exist_ok=True)
     (ARTIFACTS / "load-latency.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n" + "\n".join(lines))
     assert not problems, "\n".join(problems[:20])
-    assert not wrong, f"sessions whose plot is not their own gain's response: Kp_z = {wrong}"
+    assert not cls["errors"] and not again["errors"], (cls["errors"] + again["errors"])[:5]
     assert len(run_s) == SESSIONS and len(gain_s) == SESSIONS
     assert max(positions) >= 1, "with a wave larger than the pool, some Run must have waited in the queue"
     assert not left, f"worker processes left after the sessions closed: {left}"
     assert after_again <= after + share, lines[4]
-    # the issue's target, asserted whatever the load: the class's own 30 pages load the machine too
     assert _pct(run_s, 95) <= P95_LIMIT_S, lines[2]
