@@ -8,6 +8,8 @@ Monte Carlo of RRC ROV II under the paper's PID over 100 s (the default bounds),
    speed-up per CPU is measured against);
 3. the same samples in chunks on a ``dask.distributed`` LocalCluster of this
    machine (one worker per CPU, one thread each), checked bit for bit against 1;
+   the chunks are the library's default (``executors.default_chunk_size``) unless
+   ``--chunk`` says otherwise;
 
 and prints samples x simulated seconds per wall second for each, their ratio,
 the time to start the LocalCluster, and the overhead per chunk: K chunks of one
@@ -25,7 +27,7 @@ import time
 import numpy as np
 
 import rda_core as rda
-from rda_core import robustness
+from rda_core import executors, robustness
 
 T_FINAL = 100.0
 
@@ -67,7 +69,9 @@ def main():
             distributed.Client(cluster) as client:
         print(f"LocalCluster of {cpus} workers started in {time.perf_counter() - t0:.2f} s")
         run(rov, 8, executor=client, chunk_size=4)    # workers load the kernels
-        chunk = args.chunk or max(50, n // (8 * cpus))
+        # the library's own chunking (what a user's run gets): chunks of at most 2,000 samples stay in the
+        # cache; n / 16 chunks of 6,250 ran 3.0 ms per sample on a worker against 2.7 ms (100,000 samples)
+        chunk = args.chunk or executors.default_chunk_size(n, client)
         dist, wall2 = run(rov, n, executor=client, chunk_size=chunk)
         same = np.array_equal(single.x, dist.x) and np.array_equal(single.passed, dist.passed)
         print(f"LocalCluster, chunks of {chunk}: {wall2:8.2f} s  {n * T_FINAL / wall2:12,.0f} sample-s per s"
