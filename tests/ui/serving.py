@@ -18,10 +18,6 @@ import urllib.request
 REPO = pathlib.Path(__file__).resolve().parents[2]
 README = REPO / "README.md"
 ARTIFACTS = REPO / "test-artifacts"
-#: screenshots to test-artifacts/ are taken only when asked for (``RDA_SCREENSHOTS=1``): each one lays the whole
-#: page out twice (a tall window, then the test's own), a cost every run of the suite would pay for pictures that
-#: are looked at when a page changes
-SCREENSHOTS = os.environ.get("RDA_SCREENSHOTS", "").strip() not in ("", "0")
 
 
 def quick_start_argv():

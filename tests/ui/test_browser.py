@@ -5,7 +5,7 @@ import io
 import time
 
 import pytest
-from serving import ARTIFACTS, SCREENSHOTS
+from serving import ARTIFACTS
 from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
@@ -45,9 +45,7 @@ def fill(page, label, value):
 
 
 def shot(page, name):
-    """Screenshot to test-artifacts/ (the template scrolls inside: use a tall window), if ``RDA_SCREENSHOTS``."""
-    if not SCREENSHOTS:
-        return
+    """Screenshot to test-artifacts/ (the template scrolls inside: use a tall window)."""
     ARTIFACTS.mkdir(exist_ok=True)
     size = page.viewport_size
     page.set_viewport_size({"width": size["width"], "height": 2000})

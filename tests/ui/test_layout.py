@@ -14,13 +14,13 @@ fails on
 * an element that scrolls horizontally (content wider than its box), except the
   designer's component grid, an interactive table whose columns scroll by design.
 
-With ``RDA_SCREENSHOTS=1`` a screenshot of every page at every size is saved in test-artifacts/layout/.
+A screenshot of every page at every size is saved in test-artifacts/layout/.
 """
 
 import pathlib
 
 import pytest
-from serving import ARTIFACTS, SCREENSHOTS
+from serving import ARTIFACTS
 from waiting import EVENT_TIMEOUT_MS, open_tab, settle
 
 from rda_app.pages import PAGES
@@ -43,10 +43,7 @@ SCROLLS = ("tabulator-tableholder in .rda-designer-table",)
 
 
 def full_screenshot(page, path):
-    """The whole page: the template scrolls inside #main, so the window is made as tall as its content
-    (if ``RDA_SCREENSHOTS``)."""
-    if not SCREENSHOTS:
-        return
+    """The whole page: the template scrolls inside #main, so the window is made as tall as its content."""
     size = page.viewport_size
     height = page.evaluate("() => Math.max(...[...document.querySelectorAll('*')].map(e => e.scrollHeight), 0)")
     page.set_viewport_size({"width": size["width"], "height": max(size["height"], height + 80)})

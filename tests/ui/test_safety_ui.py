@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 from conftest import Checked
-from serving import ARTIFACTS, SCREENSHOTS
+from serving import ARTIFACTS
 from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
@@ -99,9 +99,7 @@ def hover_figures(page):
 
 
 def screenshots(page, name):
-    """The page at 1280, 1440 and 1920 px wide (tall window: the template scrolls inside), if ``RDA_SCREENSHOTS``."""
-    if not SCREENSHOTS:
-        return
+    """The page at 1280, 1440 and 1920 px wide (tall window: the template scrolls inside)."""
     ARTIFACTS.mkdir(exist_ok=True)
     size = page.viewport_size
     for width in (1280, 1440, 1920):

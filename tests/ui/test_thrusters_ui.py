@@ -7,7 +7,6 @@ status line's ``data-runs``), never fixed sleeps.
 
 import numpy as np
 import pytest
-from serving import ARTIFACTS, SCREENSHOTS
 from test_browser import shot
 from waiting import EVENT_TIMEOUT_MS
 
@@ -155,8 +154,7 @@ def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
     wait_runs(page, n + 1)
     button = page.get_by_role("button", name="Use on vehicle in Simulate", exact=True)
     button.scroll_into_view_if_needed()
-    if SCREENSHOTS:
-        page.screenshot(path=str(ARTIFACTS / "thrusters-use-on-vehicle.png"))
+    page.screenshot(path=str(shot.__globals__["ARTIFACTS"] / "thrusters-use-on-vehicle.png"))
     button.click()
     page.wait_for_url("**/app?page=simulate", timeout=EVENT_TIMEOUT_MS)
     title = "RRC ROV II (Ambient flow (Fossen-Blanke))"
