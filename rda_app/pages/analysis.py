@@ -154,15 +154,20 @@ class AnalysisPage(pn.viewable.Viewer):
             await run_locked(self.show, _unpack(packed), seconds)
 
     def show(self, dash, seconds=0.0):
-        """Lay out the dashboard's figures and tables."""
+        """Lay out the dashboard's figures and tables, and its summary line with them.
+
+        One batch (``pn.io.hold``): the summary never reaches the page before its dashboard, so what
+        it describes is what the tabs show (a tab clicked in between would act on the old tabs).
+        """
+        with pn.io.hold():
+            self._show(dash, seconds)
+
+    def _show(self, dash, seconds):
         self.dashboard = dash
         self.runs += 1
         sys = dash.sys
         units = dash.input_units or ("",) * sys.ninputs
         inputs = html.escape(", ".join(f"{n} [{u}]" if u else n for n, u in zip(sys.input_labels, units)))
-        self.status.object = (f'<span class="rda-analysis-summary" data-runs="{self.runs}">{sys.nstates} states, '
-                              f'inputs {inputs}; outputs {html.escape(", ".join(sys.output_labels))}; '
-                              f'computed in {seconds * 1e3:.0f} ms.</span>')
         notes = ap.notes_html(dash)
         modes = pn.Column(
             pn.pane.HTML(notes, css_classes=["rda-analysis-notes"], sizing_mode="stretch_width"),
@@ -197,6 +202,9 @@ class AnalysisPage(pn.viewable.Viewer):
         self.tabs = pn.Tabs(("Modes and zeros", modes), ("Frequency response", frequency),
                             ("Coupling", coupling), dynamic=True, active=active, sizing_mode="stretch_width")
         self.body.objects = [self.tabs]
+        self.status.object = (f'<span class="rda-analysis-summary" data-runs="{self.runs}">{sys.nstates} states, '
+                              f'inputs {inputs}; outputs {html.escape(", ".join(sys.output_labels))}; '
+                              f'computed in {seconds * 1e3:.0f} ms.</span>')
         for w in (self.report, self.csv, self.json):
             w.disabled = False
 
