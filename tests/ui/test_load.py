@@ -142,8 +142,7 @@ def _result(page, timeout=TIMEOUT_MS):
 
 def _own_gains(n):
     """``n`` heave gains Kp_z, one per session, none equal to the paper preset's (typing it changes nothing)."""
-    preset = rda.control.PAPER_GAINS["Kp"][2]
-    return list(itertools.islice((g for g in (5.0 + 0.5 * i for i in itertools.count()) if g != preset), n))
+    return list(itertools.islice((g for g in (5.0 + 0.5 * i for i in itertools.count()) if g != PAPER_KP_Z), n))
 
 
 def _waves(items):
@@ -226,14 +225,9 @@ def _close(server, sessions):
 
 
 # ---------------------------------------------------------------------------- the class: scripted sessions
-def _paper_z():
-    """``z`` of the Simulate page's paper example, as ``rda.simulate`` computes it."""
-    rov = rda.vehicles.load("rrc_rov2")
-    return rda.simulate(rov, 100.0, controller=rda.control.PID(**rda.control.PAPER_GAINS), setpoint=PAPER)["z"].tolist()
-
-
 def _gain_z(g):
-    """``z`` of the tuner's paper preset with heave gain Kp_z = ``g``, as ``rda.simulate`` computes it."""
+    """``z`` of the paper's PID with heave gain Kp_z = ``g`` (the paper's own: ``PAPER_KP_Z``), as ``rda.simulate``
+    computes it."""
     rov = rda.vehicles.load("rrc_rov2")
     pid = rda.control.PID(Kp=[11, 11, g, 1], Ki=[2, 4, 1, 2], Kd=[1, 1, 2, 1])
     return rda.simulate(rov, 100.0, controller=pid, setpoint=PAPER)["z"].tolist()
@@ -359,7 +353,7 @@ def test_a_classroom_on_one_server(server, unthrottled):
     gains = _own_gains(SESSIONS + 1 + min(WAVE, SESSIONS))     # every session its own heave gain
     warm_gain, again_gains, gains = gains[SESSIONS], gains[SESSIONS + 1:], gains[:SESSIONS]
     expected = {g: _gain_z(g) for g in gains + again_gains}
-    z = _paper_z()
+    z = _gain_z(PAPER_KP_Z)                                     # the paper example's (Simulate) and preset's (tuner)
     # one real page first, the same steps, closed: what stays after it (imports, compiled plants, caches) is the
     # baseline; the page also checks that nothing on it logs a problem or leaves localhost
     warm = _open_wave(unthrottled, url, 1)
