@@ -33,16 +33,39 @@ def sweeps(open_app):
     return _open
 
 
+#: records every state of the summary pane (its Bokeh model's ``text``) as it changes, in the browser:
+#: on a loaded machine two chunks' patches can reach the page in one task, so a transient state
+#: (one chunk shown) is seen here, not by polling the DOM
+RECORD_SUMMARY_JS = r"""() => {
+  const doc = Bokeh.documents[0];
+  for (const m of doc._all_models.values()) {
+    if (typeof m.text === "string" && m.text.includes("rda-sweeps-summary")) {
+      const read = (k) => {
+        const r = new RegExp("data-" + k + "=(?:\"|&quot;)(\\d+)").exec(m.text);
+        return r ? Number(r[1]) : -1;
+      };
+      window.__rdaSummaries = [];
+      m.properties.text.change.connect(() => window.__rdaSummaries.push([read("chunks"), read("runs")]));
+      return true;
+    }
+  }
+  return false;
+}"""
+
+
 def test_monte_carlo_plots_chunks_as_they_arrive(sweeps):
     page = sweeps()
     fill(page, "Samples", 600)
     fill(page, "Duration [s]", 30)
     fill(page, "Pass: overshoot <= [%]", 100)
     settle(page)
+    assert page.evaluate(RECORD_SUMMARY_JS), "no summary pane model"
     click(page, "Run sweep")
-    # partial results: the first chunk is plotted while the sweep still runs
-    page.locator(".rda-sweeps-summary[data-chunks='1']").wait_for(timeout=120_000)
-    page.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=120_000)
+    page.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
+    # partial results: the page showed chunks (fewer than all 3) while the sweep still ran, in order
+    states = page.evaluate("() => window.__rdaSummaries")
+    partial = [chunks for chunks, runs in states if runs == 0 and chunks > 0]
+    assert partial and min(partial) < 3 and partial == sorted(partial), states
     s = summary(page)
     assert s["n"] == 600 and s["chunks"] == 3
     assert source_len(page, "rda-sweeps-failure", "n") == 3
@@ -63,7 +86,7 @@ def test_a_huge_sweep_is_refused_with_its_reason_and_two_tabs_keep_their_own(swe
     two.get_by_label("Sweep", exact=True).select_option(label="Worst case (corners)")
     settle(two)
     click(two, "Run sweep")
-    two.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=120_000)
+    two.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert summary(two)["n"] == 8 and summary(one)["n"] == 0
     shot(one, "sweeps-refused")
 
@@ -74,7 +97,7 @@ def test_cancel_keeps_the_chunks_that_arrived(sweeps):
     fill(page, "Duration [s]", 100)
     settle(page)
     click(page, "Run sweep")
-    page.locator(".rda-sweeps-summary[data-chunks='1']").wait_for(timeout=120_000)
+    page.locator(".rda-sweeps-summary:not([data-chunks='0'])").wait_for(timeout=EVENT_TIMEOUT_MS)
     click(page, "Cancel")
     expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=EVENT_TIMEOUT_MS)
     n = summary(page)["n"]
