@@ -1,6 +1,10 @@
 """Real-browser tests: a real ``panel serve`` and Debian's Chromium through Playwright.
 
-Chromium is launched from /usr/bin/chromium (never downloaded).  Every page
+The tests drive Debian's ``chromium-headless-shell`` (the same Chromium release as Debian's
+``chromium``, built for headless use, never downloaded) and fall back to ``chromium``; the
+benchmarks time the full browser (:data:`CHROMIUM`).  Measured on this project's 2-core machine
+(2026-12-23): loading the app, the paper example, a Run and a screenshot took 4.7 s of the headless
+shell's CPU against 5.8 s of Chromium's, and the browser is most of the suite's CPU.  Every page
 fails its test on a JavaScript console error or warning, an uncaught
 exception, and any request that leaves localhost (the app must work offline).
 """
@@ -14,7 +18,10 @@ from playwright.sync_api import expect
 from serving import ARTIFACTS, Server, free_port, quick_start_argv, server_tracebacks
 from waiting import EVENT_TIMEOUT_MS
 
+#: the full browser (benchmarks)
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+#: the browser of the tests: the headless shell when installed (apt-get install chromium-headless-shell)
+TEST_CHROMIUM = shutil.which("chromium-headless-shell") or CHROMIUM
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 WS_OPEN = "Websocket connection 0 is now open"
@@ -28,8 +35,8 @@ expect.set_options(timeout=EVENT_TIMEOUT_MS)
 
 
 def pytest_collection_modifyitems(items):
-    if not pathlib.Path(CHROMIUM).exists():
-        skip = pytest.mark.skip(reason=f"no Chromium at {CHROMIUM} (apt-get install chromium)")
+    if not pathlib.Path(TEST_CHROMIUM).exists():
+        skip = pytest.mark.skip(reason=f"no Chromium at {TEST_CHROMIUM} (apt-get install chromium-headless-shell)")
         for item in items:
             if "browser" in item.keywords:
                 item.add_marker(skip)
@@ -37,7 +44,7 @@ def pytest_collection_modifyitems(items):
 
 @pytest.fixture(scope="session")
 def browser_type_launch_args(browser_type_launch_args):
-    return {**browser_type_launch_args, "executable_path": CHROMIUM, "args": CHROMIUM_ARGS}
+    return {**browser_type_launch_args, "executable_path": TEST_CHROMIUM, "args": CHROMIUM_ARGS}
 
 
 @pytest.fixture(scope="session")

@@ -60,20 +60,22 @@ def paper_result():
 
 
 def test_pages_navigation_and_screenshots(open_app, app_server):
+    """The navigation lists every page, Simulate first; a button and a link open a page; assets are local.
+
+    Every navigation button is clicked, on a session with a hostile vehicle file, in
+    test_safety_ui.py; every page is measured and photographed at three sizes in test_layout.py.
+    """
     page = open_app()
     page.get_by_role("button", name="Run", exact=True).wait_for()
     page.wait_for_function(SOURCE_JS)  # the empty figures are drawn after load
     settle(page)
     shot(page, "page-simulate")
     nav = page.locator(".rda-nav")
-    titles = [t for t in nav.get_by_role("button").all_inner_texts()]
-    assert titles[0] == "Simulate" and "About" in titles
     from rda_app.pages import PAGES
-    for spec in PAGES[1:]:
-        nav.get_by_role("button", name=spec.title, exact=True).click()
-        page.wait_for_url(f"**/app?page={spec.slug}", timeout=EVENT_TIMEOUT_MS)
-        settle(page)
-        shot(page, f"page-{spec.slug}")
+    titles = [t for t in nav.get_by_role("button").all_inner_texts()]
+    assert titles == [spec.title for spec in PAGES] and titles[0] == "Simulate"
+    nav.get_by_role("button", name="About", exact=True).click()
+    page.wait_for_url("**/app?page=about", timeout=EVENT_TIMEOUT_MS)
     page.get_by_text("Software for modelling and simulation of a remotely-operated vehicle (ROV)").wait_for()
     # a link opens a page directly
     direct = open_app("?page=about")

@@ -45,7 +45,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import CHROMIUM, CHROMIUM_ARGS, Checked
+from conftest import CHROMIUM_ARGS, TEST_CHROMIUM, Checked
 from serving import ARTIFACTS, Server, free_port, job_workers, quick_start_argv, server_tracebacks
 from waiting import settle
 from ws_session import open_session
@@ -115,7 +115,7 @@ def server():
 @pytest.fixture(scope="module")
 def unthrottled(playwright):
     """A Chromium of this test's own: the shared one's background pages check timers once a second."""
-    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS + UNTHROTTLED)
+    browser = playwright.chromium.launch(executable_path=TEST_CHROMIUM, args=CHROMIUM_ARGS + UNTHROTTLED)
     yield browser
     browser.close()
 

@@ -22,11 +22,14 @@ from waiting import EVENT_TIMEOUT_MS
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
          if (REPO / (p.target.split(":")[0].replace(".", "/") + ".py")).exists()]
-#: rounds of every page (the issue asks for 30: RDA_TEST_ROUNDS=30; CI runs 10 to keep its time)
-ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "10"))
+#: rounds of every page (the issue asks for 30: RDA_TEST_ROUNDS=30; CI runs 4 to keep its time).  With 11
+#: pages, 4 rounds are 44 sessions: a leak of more than 0.35 MB per session exceeds the slack below.  The leak this test
+#: found (every Tuner page kept, +0.56 MB per session) is 24.6 MB over 44 sessions; 110 sessions of the fixed
+#: app (10 rounds) left +7.8 MB on this machine, and their RSS at its peak.
+ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "4"))
 #: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
 LIFETIME_MS = 1500
-MEMORY_SLACK_MB = 20.0
+MEMORY_SLACK_MB = 15.0
 
 
 def _entrypoint():
@@ -99,7 +102,7 @@ def _report(name, lines):
 
 
 def test_memory_returns_after_30_sessions_of_every_page(server):
-    """Every page opened and closed ROUNDS times: the server's RSS comes back within 20 MB.
+    """Every page opened and closed ROUNDS times: the server's RSS comes back within MEMORY_SLACK_MB.
 
     Without the release of the tuner's gain sliders (``tuner_gains._release``) every Tuner session
     stayed alive (objects +2,300 and RSS +0.56 MB per session of the rounds); see
@@ -123,6 +126,61 @@ def test_memory_returns_after_30_sessions_of_every_page(server):
         f"server RSS baseline {baseline:.1f} MB, peak {peak:.1f} MB, after the sessions closed {after:.1f} MB "
         f"({after - baseline:+.1f} MB)"])
     assert after <= baseline + MEMORY_SLACK_MB, (baseline, peak, after)
+
+
+def test_closed_sessions_free_their_pages_and_shell(monkeypatch):
+    """A session of every page, served in this process (``pn.serve`` of the app script, as ``panel serve``
+    does), closed: once the server has discarded them, not one page object nor app shell is left alive.
+
+    Each object is followed by a weak reference, so one leaked page is a failure: the Tuner page that every
+    closed session kept (test_replaced_gain_sliders_are_freed) was 0.9 MB of RSS, within the noise of the
+    memory test above."""
+    import panel as pn
+
+    from rda_app.pages import PAGES as SPECS
+    from rda_app.pages import PageSpec
+    from rda_app.shell import AppShell
+    made = []
+    create, init = PageSpec.create, AppShell.__init__
+
+    def created(spec):
+        page = create(spec)
+        made.append((spec.slug, weakref.ref(page)))
+        return page
+
+    def shell_init(self, **params):
+        init(self, **params)
+        made.append(("shell", weakref.ref(self)))
+    monkeypatch.setattr(PageSpec, "create", created)
+    monkeypatch.setattr(AppShell, "__init__", shell_init)
+    port = free_port()
+    thread = pn.serve({"app": str(REPO / "rda_app" / "app.py")}, port=port, show=False, threaded=True,
+                      verbose=False, websocket_origin=[f"localhost:{port}"],
+                      static_dirs={"rda-static": str(REPO / "static")},
+                      unused_session_lifetime_milliseconds=LIFETIME_MS, check_unused_sessions_milliseconds=500)
+    try:
+        url = f"http://localhost:{port}/app"
+        assert _poll(lambda: _answers(url + "?page=about"), 60)
+        for spec in SPECS:
+            with urllib.request.urlopen(f"{url}?page={spec.slug}", timeout=60) as resp:
+                assert resp.status == 200
+        assert {slug for slug, _ in made} == {spec.slug for spec in SPECS} | {"shell"}
+
+        def alive():
+            gc.collect()
+            return sorted(slug for slug, ref in made if ref() is not None)
+        left = _poll(lambda: not alive(), 30) or alive()
+    finally:
+        thread.stop()
+    assert left is True, f"alive after their sessions were discarded: {left}"
+
+
+def _answers(url):
+    try:
+        with urllib.request.urlopen(url, timeout=30) as resp:
+            return resp.status == 200
+    except OSError:
+        return False
 
 
 def test_replaced_gain_sliders_are_freed():
