@@ -39,6 +39,12 @@ def _tool():
     return "pan,wheel_zoom,box_zoom,reset,save"
 
 
+def _renamed(old, data):
+    """A new source holding ``data`` under ``old``'s name, which ``old`` gives up."""
+    name, old.name = old.name, None
+    return ColumnDataSource(data=data, name=name)
+
+
 class ThrusterPlots(pn.viewable.Viewer):
     """Response and steady-thrust figures for a set of models."""
 
@@ -117,20 +123,25 @@ class ThrusterPlots(pn.viewable.Viewer):
     def _show_response(self, data, models, response_models, controlled=False):
         u_p = tuple(m for m in response_models if f"{m}__u_p" in data)
         key = (tuple(models), tuple(response_models), bool(controlled), u_p)
-        if key != self.key:
-            models_changed = tuple(models) != self.models
-            self.key, self.models = key, tuple(models)
+        if key == self.key:
             self.source.data = data
+            return
+        models_changed = tuple(models) != self.models
+        self.key, self.models = key, tuple(models)
+        # New figures get new sources, in one batch with the layout change: the figures still on the
+        # page keep theirs, so no renderer ever looks up a column its source lacks (a console warning
+        # per column in the browser); the old sources give up their names.
+        with pn.io.hold():
+            self.source = _renamed(self.source, data)
             self.response_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
                                           for f in self._response_figures(response_models, controlled, u_p)]
-            if not models_changed:
-                return
-            self.steady_command.data = {"frac": [], **{f"{m}__{k}": [] for m in models for k in ("T", "c")}}
-            self.steady_speed.data = {"u_a": [], **{f"{m}__{k}": [] for m in models for k in ("fwd", "rev")}}
-            self.steady_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
-                                        for f in self._steady_figures(models)]
-        else:
-            self.source.data = data
+            if models_changed:
+                self.steady_command = _renamed(self.steady_command, {
+                    "frac": [], **{f"{m}__{k}": [] for m in models for k in ("T", "c")}})
+                self.steady_speed = _renamed(self.steady_speed, {
+                    "u_a": [], **{f"{m}__{k}": [] for m in models for k in ("fwd", "rev")}})
+                self.steady_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
+                                            for f in self._steady_figures(models)]
 
     def show_steady(self, by_command, by_speed):
         with_document_lock(self._show_steady, by_command, by_speed)
