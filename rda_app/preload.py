@@ -12,12 +12,6 @@ controller that applies, with its ``default_for`` gains), so their kernels
 are loaded.  Gains and set points are parameters of the kernels, so the
 user's own runs reuse them; an uploaded vehicle's plant is loaded by its job.
 
-Only kernels already compiled on this machine are loaded (:func:`rda_core.jit.cached_only`):
-on a new machine, or in a container whose cache starts empty, compiling every library
-plant here would hold the first job for minutes, since no worker can fork before the
-forkserver has finished importing this module.  There, each job compiles its own plant
-(seconds) into the cache, and the next server's forkserver loads it.
-
 Only non-parallel kernels may run here: a process forked after numba has
 started its OpenMP thread pool aborts ("fork() called from a process already
 using GNU OpenMP") when it runs a parallel kernel (Monte Carlo, a batched
@@ -68,19 +62,16 @@ def warm_vehicle(name):
 
 
 def warm_all():
-    """Warm every library vehicle's plants whose kernels are compiled (:func:`warm_vehicle`);
-    returns how many plants ran."""
+    """Warm every library vehicle's plants (:func:`warm_vehicle`); returns how many plants ran."""
     import rda_core as rda
-    from rda_core import jit
     total = 0
-    with jit.cached_only():
-        for name in rda.vehicles.available():
-            if name in NOT_WARMED:
-                continue
-            try:
-                total += warm_vehicle(name)
-            except Exception as exc:  # noqa: BLE001 - see warm_vehicle
-                LOG.info("preload: %s not warmed (%s)", name, exc)
+    for name in rda.vehicles.available():
+        if name in NOT_WARMED:
+            continue
+        try:
+            total += warm_vehicle(name)
+        except Exception as exc:  # noqa: BLE001 - see warm_vehicle
+            LOG.info("preload: %s not warmed (%s)", name, exc)
     return total
 
 

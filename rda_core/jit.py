@@ -32,8 +32,6 @@ and the actuators, and measures the actuators' states (its ``xv``).
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 import hashlib
 import importlib.util
 import math
@@ -359,54 +357,13 @@ def cached_function(ref: str, arguments: str):
     return compiled_module(src, "entry").entry
 
 
-class NotCompiled(LookupError):
-    """A kernel asked for within :func:`cached_only` has never been compiled on this machine."""
-
-
-#: set within :func:`cached_only` (a context variable: it holds only where it was set)
-_CACHED_ONLY = contextvars.ContextVar("rda_jit_cached_only", default=False)
-
-
-@contextlib.contextmanager
-def cached_only():
-    """Within this block a kernel is loaded from the disk cache or not at all: one that was never
-    compiled on this machine raises :class:`NotCompiled` instead of being compiled.
-
-    For work that is only worth doing when it is cheap, such as the app's warm start, which loads
-    the library's kernels in 0.1-0.3 s each but would spend minutes compiling them on a new machine.
-    """
-    token = _CACHED_ONLY.set(True)
-    try:
-        yield
-    finally:
-        _CACHED_ONLY.reset(token)
-
-
-def _compiled_before(path: Path, name: str) -> bool:
-    """Whether numba's cache holds an index for generated module ``name`` (at ``path``): next to it,
-    or under ``$NUMBA_CACHE_DIR`` when that is set (numba looks there first)."""
-    pattern = f"{name}.*.nbi"
-    if any((path.parent / "__pycache__").glob(pattern)):
-        return True
-    user = os.environ.get("NUMBA_CACHE_DIR")
-    return bool(user) and any(Path(user).rglob(pattern))
-
-
 def compiled_module(source: str, kind: str):
-    """Import generated kernel ``source`` (a module of ``@njit(cache=True)`` functions) from the cache directory.
-
-    Raises
-    ------
-    NotCompiled
-        Within :func:`cached_only`, when its kernels were never compiled on this machine.
-    """
+    """Import generated kernel ``source`` (a module of ``@njit(cache=True)`` functions) from the cache directory."""
     digest = hashlib.sha256((_TEMPLATE_VERSION + _laws_digest() + source).encode()).hexdigest()[:20]
     name = f"rda_{kind}_{digest}"
     if name in sys.modules:
         return sys.modules[name]
     path = cache_dir() / f"{name}.py"
-    if _CACHED_ONLY.get() and not (path.exists() and _compiled_before(path, name)):
-        raise NotCompiled(f"kernel {name} is not compiled on this machine")
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(source)
@@ -455,7 +412,7 @@ def etdrk4_coefficients(lam: ArrayLike, h: float) -> np.ndarray:
 
 
 __all__ = ["Wiring", "plant_kernels", "plant_jacobian", "block_batch", "law_function", "cached_function",
-           "compiled_module", "cached_only", "NotCompiled",
+           "compiled_module",
            "chained_law", "chained_parameters", "cache_dir", "phi_functions",
            "etdrk4_coefficients"]
 

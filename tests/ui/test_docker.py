@@ -343,9 +343,8 @@ def test_image_env_and_read_only_root_serve_the_app(read_only_server):
 def test_read_only_root_runs_jobs(read_only_server, browser):
     """A simulation and an analysis (worker processes, compiled kernels, caches in /tmp) work.
 
-    The container's caches start empty (a tmpfs /tmp), so the first Run compiles the kernels of its
-    plant, and the Analysis those of its own (the preload compiles none: rda_app/preload.py); 13 s
-    for this test on a quiet 2-core machine.  That is waited for with a bound of its own
+    The container's caches start empty (a tmpfs /tmp), so the first Run compiles every kernel the
+    worker needs: minutes on a loaded 2-core machine.  That is waited for with a bound of its own
     (:data:`COLD_COMPILE_MS`), which only turns a hang into a failure.
     """
     context = browser.new_context()
