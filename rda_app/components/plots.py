@@ -34,6 +34,16 @@ def min_span(units):
     return max(MIN_SPAN.get(u, DEFAULT_MIN_SPAN) for u in units) if units else DEFAULT_MIN_SPAN
 
 
+def renamed_source(old, data):
+    """A new ColumnDataSource holding ``data`` under ``old``'s name, which ``old`` gives up.
+
+    For new figures: the figures still on the page keep ``old`` (they never look up a column
+    their source lacks), and exactly one model keeps the name the browser finds it by.
+    """
+    name, old.name = old.name, None
+    return ColumnDataSource(data=data, name=name)
+
+
 def anchor_ranges(fig, x=0.0, y=0.0):
     """Give ``fig``'s data ranges a point to start from while its sources are still empty.
 
@@ -146,10 +156,7 @@ class ResultPlots(pn.viewable.Viewer):
                 self.placeholder.object = placeholder
 
     def _build(self, data, groups):
-        # A new source for new figures (renderers never see columns they lack);
-        # the old one gives up the name, so exactly one model is "rda-results".
-        self.source.name = None
-        self.source = ColumnDataSource(data=data, name=SOURCE_NAME)
+        self.source = renamed_source(self.source, data)
         x_range = None
         figs = []
         for g in groups:

@@ -16,6 +16,7 @@ from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
 from rda_app.components import thrusters_model as tm
+from rda_app.components.plots import renamed_source
 from rda_app.document import with_document_lock
 
 RESPONSE = "rda-thrusters-response"
@@ -37,12 +38,6 @@ def _legend_above(fig, items):
 
 def _tool():
     return "pan,wheel_zoom,box_zoom,reset,save"
-
-
-def _renamed(old, data):
-    """A new source holding ``data`` under ``old``'s name, which ``old`` gives up."""
-    name, old.name = old.name, None
-    return ColumnDataSource(data=data, name=name)
 
 
 class ThrusterPlots(pn.viewable.Viewer):
@@ -128,17 +123,15 @@ class ThrusterPlots(pn.viewable.Viewer):
             return
         models_changed = tuple(models) != self.models
         self.key, self.models = key, tuple(models)
-        # New figures get new sources, in one batch with the layout change: the figures still on the
-        # page keep theirs, so no renderer ever looks up a column its source lacks (a console warning
-        # per column in the browser); the old sources give up their names.
+        # new figures get new sources (renamed_source), in one batch with the layout change
         with pn.io.hold():
-            self.source = _renamed(self.source, data)
+            self.source = renamed_source(self.source, data)
             self.response_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
                                           for f in self._response_figures(response_models, controlled, u_p)]
             if models_changed:
-                self.steady_command = _renamed(self.steady_command, {
+                self.steady_command = renamed_source(self.steady_command, {
                     "frac": [], **{f"{m}__{k}": [] for m in models for k in ("T", "c")}})
-                self.steady_speed = _renamed(self.steady_speed, {
+                self.steady_speed = renamed_source(self.steady_speed, {
                     "u_a": [], **{f"{m}__{k}": [] for m in models for k in ("fwd", "rev")}})
                 self.steady_pane.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width")
                                             for f in self._steady_figures(models)]

@@ -23,9 +23,9 @@ from waiting import EVENT_TIMEOUT_MS
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
          if (REPO / (p.target.split(":")[0].replace(".", "/") + ".py")).exists()]
 #: rounds of every page (the issue asks for 30: RDA_TEST_ROUNDS=30; CI runs 4 to keep its time).  With 11
-#: pages, 4 rounds are 44 sessions: a leak of more than 0.35 MB per session exceeds the slack below.  The leak this test
-#: found (every Tuner page kept, +0.56 MB per session) is 24.6 MB over 44 sessions; 110 sessions of the fixed
-#: app (10 rounds) left +7.8 MB on this machine, and their RSS at its peak.
+#: pages, 4 rounds are 44 sessions: a general leak of more than 0.35 MB per session exceeds the slack below.
+#: One kept page is below it (measured: every Tuner page kept, +7.1 MB against +3.5 MB without the leak);
+#: test_closed_sessions_free_their_pages_and_shell catches that by weak references.
 ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "4"))
 #: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
 LIFETIME_MS = 1500
@@ -169,10 +169,10 @@ def test_closed_sessions_free_their_pages_and_shell(monkeypatch):
         def alive():
             gc.collect()
             return sorted(slug for slug, ref in made if ref() is not None)
-        left = _poll(lambda: not alive(), 30) or alive()
+        left = [] if _poll(lambda: not alive(), 30) else alive()
     finally:
         thread.stop()
-    assert left is True, f"alive after their sessions were discarded: {left}"
+    assert left == [], f"alive after their sessions were discarded: {left}"
 
 
 def _answers(url):
