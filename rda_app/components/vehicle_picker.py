@@ -144,10 +144,7 @@ class VehiclePicker(pn.viewable.Viewer):
     def _on_select(self, event):
         if str(event.new).endswith(UPLOAD_SUFFIX):
             if self._uploaded is not None and self.vehicle is not self._uploaded[0]:
-                self.key = UPLOAD_KEY
-                self.source = self._uploaded[1]
-                self.vehicle = self._uploaded[0]
-                self.info.object = describe_vehicle(self.vehicle)
+                self._switch(UPLOAD_KEY, self._uploaded[1], self._uploaded[0])
             return
         self._load_library(event.new)
 
@@ -199,13 +196,12 @@ class VehiclePicker(pn.viewable.Viewer):
         self._uploaded = (vehicle, VehicleSource(toml=text, filename=filename))
         label = f"{filename}{UPLOAD_SUFFIX}"
         options = {k: v for k, v in self.select.options.items() if not str(v).endswith(UPLOAD_SUFFIX)}
-        self.select.options = {**options, label: label}
         self._clear()
-        self.key = UPLOAD_KEY
-        self.select.value = label
-        self.source = self._uploaded[1]
-        self.vehicle = vehicle
-        self.info.object = describe_vehicle(vehicle)
+        self._switch(UPLOAD_KEY, self._uploaded[1], vehicle)
+        # options and value together (the vehicle is already in use: _on_select has nothing to
+        # do): options without the current value would make the rendered Select fall back to
+        # its first library vehicle, loaded and drawn by every page for nothing
+        self.select.param.update(options={**options, label: label}, value=label)
         self.status.show(f"Loaded {filename}: {getattr(vehicle, 'name', '') or 'vehicle'}.", "success")
         self.upload.note("")
 
@@ -217,8 +213,12 @@ class VehiclePicker(pn.viewable.Viewer):
             return
         self._clear()
         self.status.clear()
-        self.key = name
-        self.source = VehicleSource(name)
+        self._switch(name, VehicleSource(name), vehicle)
+
+    def _switch(self, key, source, vehicle):
+        """Use ``vehicle`` (the pages watching :attr:`vehicle` redraw for it)."""
+        self.key = key
+        self.source = source
         self.vehicle = vehicle
         self.info.object = describe_vehicle(vehicle)
 

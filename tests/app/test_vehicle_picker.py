@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import panel as pn
 
 import rda_core as rda
 from rda_app.components.commands import OpenLoopEditor
@@ -56,6 +57,21 @@ def test_good_upload_is_used_and_rerun_in_worker(page, run):
     bad = text.replace("mass = 150.0", "mass = -1")
     assert not page.picker.load_text(bad, "bad.toml")
     assert page.picker.vehicle.name == "My heavier ROV"
+
+
+def test_a_second_upload_switches_to_it_once():
+    """The upload replaces the previous one in the list: the Select must not fall back to its
+    first library vehicle (loaded, and every page redrawn for it) on the way."""
+    text = rda.vehicles.builtin_path("rrc_rov2").read_text(encoding="utf-8")
+    picker = VehiclePicker()
+    pn.panel(picker).get_root()  # a rendered Select (as in a session) resets a value not in its options
+    assert picker.load_text(text.replace('name = "RRC ROV II"', 'name = "First"'), "first.toml")
+    used = []
+    picker.param.watch(lambda e: used.append(e.new.name), "vehicle")
+    assert picker.load_text(text.replace('name = "RRC ROV II"', 'name = "Second"'), "second.toml")
+    assert used == ["Second"]
+    assert picker.select.value == "second.toml (uploaded)"
+    assert [v for v in picker.select.options.values() if v.endswith("(uploaded)")] == ["second.toml (uploaded)"]
 
 
 class Glider:
