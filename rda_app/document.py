@@ -24,6 +24,7 @@ goes to ``on_error`` (the page shows a message), or is logged.
 """
 
 import asyncio
+import contextlib
 import functools
 import logging
 
@@ -137,3 +138,16 @@ def locked(method):
     def wrapper(self, *args, **kwargs):
         with_document_lock(method, self, *args, on_error=getattr(self, "internal_error", None), **kwargs)
     return wrapper
+
+
+def frozen_models():
+    """Context manager: the session document's model graph is walked once, when it exits.
+
+    Bokeh walks every model of a document again after each change of its graph,
+    including each JS callback Panel attaches while a layout is added (one per
+    ``EditableFloatSlider``): 0.9 s of the Controller tuner's 2.8 s page build
+    on this project's 2-core machine (py-spy, 2026-12-23).  Frozen, the walk
+    happens once, at the end.  Outside a server it does nothing.
+    """
+    doc = pn.state.curdoc
+    return doc.models.freeze() if doc is not None else contextlib.nullcontext()

@@ -177,7 +177,7 @@ class TunerPage(pn.viewable.Viewer):
         for w in self.setpoint_widgets + [self.duration, self.reference, self.ref_omega]:
             w.param.watch(lambda e: self.request_update(), "value")
         self.tabs = pn.Tabs(("Response", self._response_tab()), ("Robustness", self._robust_tab()),
-                            dynamic=False, sizing_mode="stretch_width")
+                            dynamic=True, sizing_mode="stretch_width")
         self._hold = False
         self.set_controller(self.kind.value, run=False)
         if _in_server():
