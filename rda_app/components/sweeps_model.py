@@ -119,6 +119,10 @@ def check_size(spec):
     return n
 
 
+#: how long a Dask scheduler may take to answer (dask.distributed retries a refused connection until then)
+CONNECT_TIMEOUT = "10s"
+
+
 def _connect(address):
     """A ``dask.distributed.Client`` of ``address``, or None; an unreachable scheduler is an InputError."""
     if not address:
@@ -129,7 +133,7 @@ def _connect(address):
         raise InputError(f"{SCHEDULER_ENV}={address!r}, but dask.distributed is not installed on this server "
                          "(pip install 'rda[scale]')") from None
     try:
-        return distributed.Client(address, timeout="10s", set_as_default=False)
+        return distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(f"{SCHEDULER_ENV}: the Dask scheduler {address!r} did not answer ({exc})") from None
 

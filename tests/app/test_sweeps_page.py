@@ -147,7 +147,8 @@ def test_runs_on_the_configured_dask_scheduler(monkeypatch):
     np.testing.assert_array_equal(values, np.concatenate([p["values"] for p in local[:-1]]))
 
 
-def test_an_unreachable_scheduler_is_a_message():
+def test_an_unreachable_scheduler_is_a_message(monkeypatch):
+    monkeypatch.setattr(sm, "CONNECT_TIMEOUT", "1s")  # the message is the same after 10 s
     spec = _spec(scheduler="tcp://127.0.0.1:9")
     with pytest.raises(rda.RDAError, match="did not answer"):
         list(sm.sweep_job(spec))
