@@ -97,7 +97,7 @@ def _xy_figure(group, source):
 
 
 class ResultPlots(pn.viewable.Viewer):
-    """The result figures; rebuilt only when the set of signals changes.
+    """The result figures; a figure is rebuilt only when its signals change.
 
     One ColumnDataSource (``name="rda-results"``) feeds every figure; a new
     run with the same figures only replaces its data.  :meth:`prepare` and
@@ -111,6 +111,7 @@ class ResultPlots(pn.viewable.Viewer):
         super().__init__(**params)
         self.source = ColumnDataSource(data={"t": []}, name=SOURCE_NAME)
         self.figures = []
+        self.panes = []
         self.groups = ()
         self.units = {}
         # one plot per row: beside the controls two columns would leave each plot ~240 px at
@@ -156,18 +157,39 @@ class ResultPlots(pn.viewable.Viewer):
                 self.placeholder.object = placeholder
 
     def _build(self, data, groups):
-        self.source = renamed_source(self.source, data)
-        x_range = None
-        figs = []
+        """New figures for the groups not on the page; a figure whose group is still wanted stays.
+
+        A figure is the costliest model the browser builds (canvas, axes, toolbar, layout), and
+        another vehicle mostly changes its command and actuator figures only.  The figures that
+        stay read the current source, so it stays too; it is given the new data first, with zero
+        columns for whatever the leaving figures read that the new data lacks (in the browser they
+        are still drawn until the layout change that follows in the same message removes them).
+        When no figure stays, the new ones get a new source (:func:`renamed_source`).
+        """
+        drawn = dict(zip(self._drawn_groups, zip(self.figures, self.panes)))
+        kept = {g: drawn[g] for g in groups if g in drawn}
+        if kept:
+            leaving = {s.key for g in self._drawn_groups if g not in kept for s in g.signals} - data.keys()
+            zeros = [0.0] * len(data["t"])
+            self.source.data = {**{k: zeros for k in sorted(leaving)}, **data}
+        else:
+            self.source = renamed_source(self.source, data)
+        x_range = next((fig.x_range for g, (fig, _) in kept.items() if g.kind == "time"), None)
+        figs, panes = [], []
         for g in groups:
-            if g.kind == "time":
-                fig = _time_figure(g, self.source, x_range)
-                x_range = fig.x_range
+            if g in kept:
+                fig, pane = kept[g]
             else:
-                fig = _xy_figure(g, self.source)
+                if g.kind == "time":
+                    fig = _time_figure(g, self.source, x_range)
+                    x_range = fig.x_range
+                else:
+                    fig = _xy_figure(g, self.source)
+                pane = pn.pane.Bokeh(fig, sizing_mode="stretch_width")
             figs.append(fig)
-        self._drawn_groups, self.figures = groups, figs
-        self.layout.objects = [pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in figs]
+            panes.append(pane)
+        self._drawn_groups, self.figures, self.panes = groups, figs, panes
+        self.layout.objects = panes
 
     def __panel__(self):
         return pn.Column(self.placeholder, self.layout, sizing_mode="stretch_width")

@@ -71,6 +71,28 @@ def test_linked_time_axes_and_tooltips(page, run):
             assert all("{" in v for _, v in h.tooltips)  # formatted values with units
 
 
+def test_another_vehicle_rebuilds_only_the_figures_whose_signals_change(page):
+    """RRC ROV II -> BlueROV2 Heavy: 4 thrusters -> 8 changes the command and actuator figures only."""
+    before = dict(zip(page.plots.groups, page.plots.figures))
+    page.picker.choose("bluerov2_heavy")
+    groups, figures = page.plots.groups, page.plots.figures
+    kept = [g.title for g, f in zip(groups, figures) if before.get(g) is f]
+    assert len(figures) == len(groups) == 8
+    assert len(kept) == 6 and not any("Commands" in t or "Actuator" in t for t in kept), kept
+    assert [p.object for p in page.plots.layout.objects] == figures
+    time_figs = [f for f, g in zip(figures, groups) if g.kind == "time"]
+    assert all(f.x_range is time_figs[0].x_range for f in time_figs)
+    # every line reads the one source, and every column it reads is there
+    source = page.plots.source
+    for fig in figures:
+        for r in fig.renderers:
+            assert r.data_source is source
+            assert {r.glyph.x, r.glyph.y} <= source.data.keys(), (fig.title.text, r.glyph.x, r.glyph.y)
+    # and back: the six figures of the unchanged groups are still the first ones
+    page.picker.choose("rrc_rov2")
+    assert sum(before.get(g) is f for g, f in zip(page.plots.groups, page.plots.figures)) == 6
+
+
 def test_open_loop_step_and_sine(page, run):
     specs = (CommandSpec("step", 20.0, 2.0), CommandSpec("constant", 20.0),
              CommandSpec("sine", 5.0, frequency=0.2), CommandSpec("constant", -3.0))
