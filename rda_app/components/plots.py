@@ -110,7 +110,6 @@ class ResultPlots(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         self.source = ColumnDataSource(data={"t": []}, name=SOURCE_NAME)
-        self.figures = []
         self.panes = []
         self.groups = ()
         self.units = {}
@@ -123,7 +122,7 @@ class ResultPlots(pn.viewable.Viewer):
 
     def prepare(self, groups, on_error=None):
         """Draw empty figures for ``groups`` (before a run), unless already drawn."""
-        if self.figures and groups == self.groups:
+        if self.panes and groups == self.groups:
             return
         keys = {"t"} | {s.key for g in groups for s in g.signals}
         # one row of zeros: nothing is drawn, but the axes get an initial range
@@ -147,7 +146,7 @@ class ResultPlots(pn.viewable.Viewer):
         # one batch: the raw Bokeh changes (old source renamed, new data) and Panel's layout
         # change reach the browser together and in order (never two "rda-results" sources)
         with pn.io.hold():
-            if self.figures and groups == self._drawn_groups:
+            if self.panes and groups == self._drawn_groups:
                 self.source.data = data
             else:
                 self._build(data, groups)
@@ -166,30 +165,31 @@ class ResultPlots(pn.viewable.Viewer):
         are still drawn until the layout change that follows in the same message removes them).
         When no figure stays, the new ones get a new source (:func:`renamed_source`).
         """
-        drawn = dict(zip(self._drawn_groups, zip(self.figures, self.panes)))
-        kept = {g: drawn[g] for g in groups if g in drawn}
-        if kept:
-            leaving = {s.key for g in self._drawn_groups if g not in kept for s in g.signals} - data.keys()
+        drawn = dict(zip(self._drawn_groups, self.panes))
+        panes = {g: drawn[g] for g in groups if g in drawn}
+        if panes:
+            leaving = {s.key for g in self._drawn_groups if g not in panes for s in g.signals} - data.keys()
             zeros = [0.0] * len(data["t"])
             self.source.data = {**{k: zeros for k in sorted(leaving)}, **data}
         else:
             self.source = renamed_source(self.source, data)
-        x_range = next((fig.x_range for g, (fig, _) in kept.items() if g.kind == "time"), None)
-        figs, panes = [], []
+        x_range = next((p.object.x_range for g, p in panes.items() if g.kind == "time"), None)
         for g in groups:
-            if g in kept:
-                fig, pane = kept[g]
+            if g in panes:
+                continue
+            if g.kind == "time":
+                fig = _time_figure(g, self.source, x_range)
+                x_range = fig.x_range
             else:
-                if g.kind == "time":
-                    fig = _time_figure(g, self.source, x_range)
-                    x_range = fig.x_range
-                else:
-                    fig = _xy_figure(g, self.source)
-                pane = pn.pane.Bokeh(fig, sizing_mode="stretch_width")
-            figs.append(fig)
-            panes.append(pane)
-        self._drawn_groups, self.figures, self.panes = groups, figs, panes
-        self.layout.objects = panes
+                fig = _xy_figure(g, self.source)
+            panes[g] = pn.pane.Bokeh(fig, sizing_mode="stretch_width")
+        self._drawn_groups, self.panes = groups, [panes[g] for g in groups]
+        self.layout.objects = self.panes
+
+    @property
+    def figures(self):
+        """The Bokeh figures on the page, in the order of their groups."""
+        return [p.object for p in self.panes]
 
     def __panel__(self):
         return pn.Column(self.placeholder, self.layout, sizing_mode="stretch_width")
