@@ -1,7 +1,7 @@
 """Imported once by the job runner's forkserver: every forked worker then starts warm.
 
 A worker is forked from the forkserver (:mod:`rda_app.jobs`), so whatever the
-forkserver has imported and compiled, each job inherits for free.  A cold
+forkserver has imported and loaded, each job inherits for free.  A cold
 process pays, on its first simulation, about 1.5 s (more on a loaded
 machine): importing ``scipy.integrate`` and numba, numba's target set-up,
 loading the plant's kernels from the disk cache (:mod:`rda_core.jit`) and,
@@ -11,6 +11,13 @@ vehicles (open loop with the default scenario's commands, and every
 controller that applies, with its ``default_for`` gains), so their kernels
 are loaded.  Gains and set points are parameters of the kernels, so the
 user's own runs reuse them; an uploaded vehicle's plant is loaded by its job.
+
+The preload only *loads* kernels (:func:`rda_core.jit.cached_only`): a plant
+that no process has compiled in this kernel cache yet is left to its first
+job.  Compiling every library plant here would hold the server's first job
+until all of them are done: with an empty cache (a new container, whose
+cache is in its tmpfs /tmp), 55 s on this project's 2-core machine
+(2026-12-24), against about 10 s for the one plant the first Run needs.
 
 Only non-parallel kernels may run here: a process forked after numba has
 started its OpenMP thread pool aborts ("fork() called from a process already
@@ -33,32 +40,44 @@ WARM_SETPOINT = (0.1, 0.0, 0.1, 0.0, 0.0, 0.1)
 NOT_WARMED = {"nps_auv": "its constructor trims the propeller speed with a parallel (batched) kernel"}
 
 
-def _plants(vehicle):
-    """The (controller or None) of every plant a page offers for ``vehicle``."""
+def _controllers(vehicle):
+    """The controller names of every plant a page offers for ``vehicle`` (None: open loop)."""
     from rda_app.components import controllers
-    yield None
-    for name in controllers.offered(vehicle)[0]:
-        yield controllers.start(vehicle, name)
+    return [None, *controllers.offered(vehicle)[0]]
 
 
 def warm_vehicle(name):
-    """Run every plant of library vehicle ``name`` for :data:`WARM_T_FINAL`; returns how many ran."""
+    """Run every plant of library vehicle ``name`` for :data:`WARM_T_FINAL` whose kernels are in the
+    kernel cache (:func:`rda_core.jit.cached_only`); returns how many ran."""
     import rda_core as rda
-    vehicle = rda.vehicles.load(name)
+    from rda_core import jit
+    from rda_core.errors import KernelNotCachedError
+    with jit.cached_only():
+        vehicle = rda.vehicles.load(name)
     ran = 0
-    for controller in _plants(vehicle):
+    for controller in _controllers(vehicle):
         try:
-            if controller is None:
-                scenario = rda.vehicles.default_scenario(vehicle)
-                rda.simulate(vehicle, WARM_T_FINAL, x0=scenario["x0"], inputs=list(scenario["inputs"]))
-            else:  # the tuner's path: the run, its metrics, plot columns and CSV
-                from rda_app.components import tuner_model
-                _, result = tuner_model.simulate(vehicle, controller, WARM_T_FINAL, list(WARM_SETPOINT))
-                result.to_csv()
+            with jit.cached_only():   # a controller's design (an LQR's linearisation) included
+                _run(rda, vehicle, controller)
             ran += 1
+        except KernelNotCachedError:
+            LOG.info("preload: %s %s not compiled yet (its first job compiles it)", name, controller or "open loop")
         except Exception as exc:  # noqa: BLE001 - warming is an optimisation: the job itself reports problems
-            LOG.info("preload: %s with %s not warmed (%s)", name, type(controller).__name__, exc)
+            LOG.info("preload: %s %s not warmed (%s)", name, controller or "open loop", exc)
     return ran
+
+
+def _run(rda, vehicle, controller):
+    """One short run of ``vehicle``: open loop (``controller`` None) or under the named controller
+    with its ``default_for`` gains."""
+    if controller is None:
+        scenario = rda.vehicles.default_scenario(vehicle)
+        rda.simulate(vehicle, WARM_T_FINAL, x0=scenario["x0"], inputs=list(scenario["inputs"]))
+    else:  # the tuner's path: the run, its metrics, plot columns and CSV
+        from rda_app.components import controllers, tuner_model
+        _, result = tuner_model.simulate(vehicle, controllers.start(vehicle, controller), WARM_T_FINAL,
+                                         list(WARM_SETPOINT))
+        result.to_csv()
 
 
 def warm_all():

@@ -136,3 +136,19 @@ class UnknownSignalError(RDAError, KeyError):
 
     def __str__(self):
         return str(self.args[0]) if self.args else ""
+
+
+class KernelNotCachedError(RDAError, LookupError):
+    """A compiled kernel was asked for inside :func:`rda_core.jit.cached_only` and has not been
+    generated in the kernel cache yet (so it would have to be compiled).
+
+    Attributes
+    ----------
+    module : str
+        Name of the generated kernel module (``rda_<kind>_<digest>``).
+    """
+
+    def __init__(self, module):
+        self.module = module
+        super().__init__(f"kernel {module} is not in the kernel cache yet (it is compiled by its first use "
+                         "outside cached_only)")

@@ -32,6 +32,8 @@ and the actuators, and measures the actuators' states (its ``xv``).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import hashlib
 import importlib.util
 import math
@@ -48,6 +50,8 @@ from numpy.typing import ArrayLike
 #: bump when the template below changes
 _TEMPLATE_VERSION = "4"
 _LAWS_DIR = Path(__file__).with_name("laws")
+#: inside :func:`cached_only`: kernels not generated in the cache yet raise instead of compiling
+_CACHED_ONLY = contextvars.ContextVar("rda_jit_cached_only", default=False)
 
 
 def cache_dir() -> Path:
@@ -357,14 +361,52 @@ def cached_function(ref: str, arguments: str):
     return compiled_module(src, "entry").entry
 
 
+@contextlib.contextmanager
+def cached_only():
+    """Within this block, only kernels already generated in the cache directory are loaded.
+
+    A kernel whose module is not in :func:`cache_dir` yet raises
+    :class:`~rda_core.errors.KernelNotCachedError` instead of being generated and
+    compiled (seconds per plant structure).  The app's job runner warms its worker
+    processes this way: it loads what earlier processes compiled and leaves a
+    new plant to the first job that needs it.  The setting is per thread (and per
+    asyncio task); the block restores the previous one.
+
+    Examples
+    --------
+    >>> import rda_core as rda
+    >>> from rda_core import jit
+    >>> from rda_core.errors import KernelNotCachedError
+    >>> with jit.cached_only():
+    ...     try:
+    ...         result = rda.simulate(rda.vehicles.load("rrc_rov2"), 0.1, inputs=[0.0] * 4)
+    ...     except KernelNotCachedError:
+    ...         result = None  # not compiled yet: a later run outside the block compiles it
+    """
+    token = _CACHED_ONLY.set(True)
+    try:
+        yield
+    finally:
+        _CACHED_ONLY.reset(token)
+
+
 def compiled_module(source: str, kind: str):
-    """Import generated kernel ``source`` (a module of ``@njit(cache=True)`` functions) from the cache directory."""
+    """Import generated kernel ``source`` (a module of ``@njit(cache=True)`` functions) from the cache directory.
+
+    Raises
+    ------
+    KernelNotCachedError
+        Inside :func:`cached_only`, when the module has not been generated in the cache yet.
+    """
     digest = hashlib.sha256((_TEMPLATE_VERSION + _laws_digest() + source).encode()).hexdigest()[:20]
     name = f"rda_{kind}_{digest}"
     if name in sys.modules:
         return sys.modules[name]
     path = cache_dir() / f"{name}.py"
     if not path.exists():
+        if _CACHED_ONLY.get():
+            from rda_core.errors import KernelNotCachedError
+            raise KernelNotCachedError(name)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(source)
         os.replace(tmp, path)
