@@ -38,6 +38,10 @@ from rda_app.document import with_document_lock
 INVALID_CSS = (":host(.rda-invalid) input { border-color: #dc3545 !important; background: #fff5f5; } "
                ":host(.rda-invalid) label { color: #b02a37; }")
 NOTE_CSS = ".rda-thr-note { font-size: 0.78rem; color: #555; line-height: 1.2; margin: 0; }"
+#: the tracking table (an HTML pane: its shadow root does not see static/css/rda.css)
+TABLE_CSS = (".rda-table { border-collapse: collapse; font-size: 0.8rem; margin-top: 4px; } "
+             ".rda-table th, .rda-table td { padding: 2px 8px; border-bottom: 1px solid #e3e8ee; text-align: right; } "
+             ".rda-table th:first-child, .rda-table td:first-child { text-align: left; }")
 DEFAULT_MODELS = ("axial_flow", "ambient_flow", "shaft", "advance_ratio", "motor_lag")
 
 
@@ -112,7 +116,7 @@ class ThrustersPage(pn.viewable.Viewer):
                                                 css_classes=["rda-thr-track-high"], stylesheets=[INVALID_CSS])
         self.track_alert = Message(kind="danger", css_classes=["rda-thr-track-error"])
         self.track_table = pn.pane.HTML('<p class="rda-thr-tracking" data-runs="0">Not run yet.</p>',
-                                        sizing_mode="stretch_width")
+                                        sizing_mode="stretch_width", stylesheets=[NOTE_CSS, TABLE_CSS])
         self.track_runs = 0
         self._track_key = None
         self.reset = pn.widgets.Button(label="Reset parameters", color="light", css_classes=["rda-thr-reset"])

@@ -5,7 +5,7 @@ import io
 import time
 
 import pytest
-from serving import ARTIFACTS
+from screenshots import shot
 from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
@@ -42,16 +42,6 @@ def fill(page, label, value):
     box = page.get_by_label(label, exact=True)
     box.fill(str(value))
     box.press("Enter")
-
-
-def shot(page, name):
-    """Screenshot to test-artifacts/ (the template scrolls inside: use a tall window)."""
-    ARTIFACTS.mkdir(exist_ok=True)
-    size = page.viewport_size
-    page.set_viewport_size({"width": size["width"], "height": 2000})
-    settle(page)
-    page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
-    page.set_viewport_size(size)
 
 
 def paper_result():

@@ -7,7 +7,7 @@ browser's Bokeh source ``rda-ident-bode``), never fixed sleeps.
 
 import numpy as np
 import pytest
-from test_browser import shot
+from screenshots import at_widths, shot
 from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
@@ -40,14 +40,6 @@ def short_sweep(page, runs):
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
-def shots_at_widths(page, name):
-    """Screenshots of what the page shows now, at the three widths (the window is resized, not reloaded)."""
-    for width in (1280, 1440, 1920):
-        page.set_viewport_size({"width": width, "height": 1200})
-        shot(page, f"{name}-{width}")
-    page.set_viewport_size({"width": 1440, "height": 1200})
-
-
 @pytest.fixture
 def ident(open_app):
     page = open_app("?page=identification")
@@ -68,7 +60,7 @@ def test_short_sweep_plots_the_cores_points(ident):
     np.testing.assert_allclose(column(page, "gm"), 20 * np.log10(np.abs(fra.response)), rtol=1e-9)
     assert page.locator(".bk-Canvas, canvas").count() > 0
     assert page.locator(".rda-ident-table").count() > 0
-    shots_at_widths(page, "identification")
+    at_widths(page, "identification")
     # a bad setting is named on the page and nothing runs
     enter(page, ".rda-ident-amplitude", 0)
     page.locator(".rda-ident-run button").first.click()
@@ -97,7 +89,7 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
                            " return s && s.data.residual && s.data.residual.length === n }", arg=fit.n_windows,
                            timeout=EVENT_TIMEOUT_MS)
     np.testing.assert_allclose(residuals(page), fit.residuals, rtol=1e-9, atol=1e-12)
-    shots_at_widths(page, "identification-damping")
+    at_widths(page, "identification-damping")
     for text in ("X_uu", "true value", "ci95 low"):
         page.locator(".rda-ident-damping-table").get_by_text(text, exact=True).first.wait_for(timeout=EVENT_TIMEOUT_MS)
     # a CSV with a script for a column name: a message naming the missing column, the script shown as text

@@ -14,12 +14,14 @@ fails on
 * an element that scrolls horizontally (content wider than its box), except the
   designer's component grid, an interactive table whose columns scroll by design.
 
-A screenshot of every page at every size is saved in test-artifacts/layout/.
+A view that fails is photographed at every size in test-artifacts/layout/ (every view, with
+``RDA_SCREENSHOTS=1``: see screenshots.py).
 """
 
 import pathlib
 
 import pytest
+from screenshots import full_page
 from serving import ARTIFACTS
 from waiting import EVENT_TIMEOUT_MS, open_tab, settle
 
@@ -30,26 +32,42 @@ pytestmark = pytest.mark.browser
 SIZES = ((1280, 800), (1440, 900), (1920, 1080))
 PROBE = (pathlib.Path(__file__).with_name("layout_probe.js")).read_text(encoding="utf-8")
 #: what to press so that the page shows results, and what shows that it has
-ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",), "sweeps": ("Run sweep",)}
+ACTIONS = {"simulate": ("Paper example", "Run"), "analysis": ("Analyse",), "sweeps": ("Run sweep",),
+           "pipeline": ("Run tracking",)}
 #: options to choose (in the select offering them) so that the page shows what is hidden by default
 CHOICES = {"pilot": ("Waypoints (table below)",)}
 READY = {"simulate": ".rda-run-summary[data-runs='1']", "analysis": ".rda-analysis-summary[data-runs='1']",
          "designer": ".rda-design-results", "tuner": ".rda-tuner-summary", "about": "h1, h2, h3",
-         "sweeps": ".rda-sweeps-summary[data-runs='1']", "pilot": ".rda-pilot-waypoints:visible"}
-#: tabs to open and measure too (a dynamic tab is rendered only when shown)
-TABS = {"analysis": ("Frequency response", "Coupling"), "tuner": ("Robustness",)}
+         "sweeps": ".rda-sweeps-summary[data-runs='1']", "pilot": ".rda-pilot-waypoints:visible",
+         "thrusters": ".rda-thr-status[data-runs='1']", "pipeline": ".rda-pipeline-summary[data-runs='1']"}
+
+
+def _tab(title, shown=None):
+    """A view: the tab ``title`` opened (and ``shown`` attached, when given)."""
+    def open_view(page):
+        open_tab(page, title)
+        if shown:
+            page.locator(shown).first.wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
+            settle(page)
+    return title, open_view
+
+
+def _option(title, css, shown):
+    """A view: the button ``title`` of the button group ``css`` pressed, until ``shown`` is visible."""
+    def open_view(page):
+        page.locator(css).get_by_text(title, exact=True).click()
+        page.locator(shown).first.wait_for(timeout=EVENT_TIMEOUT_MS)
+        settle(page)
+    return title, open_view
+
+
+#: further views of a page to measure too: tabs (a dynamic tab is rendered only when shown), options
+VIEWS = {"analysis": (_tab("Frequency response"), _tab("Coupling")), "tuner": (_tab("Robustness"),),
+         "thrusters": (_tab("Steady thrust"),
+                       _tab("Thrust tracking", "table.rda-thr-tracking tr[data-mode='combined']")),
+         "pipeline": (_option("Waypoints", ".rda-pipeline-kind", ".rda-pipeline-waypoints"),)}
 #: elements allowed to scroll horizontally (the designer's component grid: its columns scroll by design)
 SCROLLS = ("tabulator-tableholder in .rda-designer-table",)
-
-
-def full_screenshot(page, path):
-    """The whole page: the template scrolls inside #main, so the window is made as tall as its content."""
-    size = page.viewport_size
-    height = page.evaluate("() => Math.max(...[...document.querySelectorAll('*')].map(e => e.scrollHeight), 0)")
-    page.set_viewport_size({"width": size["width"], "height": max(size["height"], height + 80)})
-    settle(page)
-    page.screenshot(path=str(path))
-    page.set_viewport_size(size)
 
 
 #: known problems on pages owned elsewhere, slug -> reason (reported, not hidden: the test still runs)
@@ -81,19 +99,18 @@ def test_page_fits(open_app, slug):
         page.locator("select").filter(has_text=option).select_option(label=option)
     if slug in READY:
         page.locator(READY[slug]).first.wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
-    shots = ARTIFACTS / "layout"
-    shots.mkdir(parents=True, exist_ok=True)
     problems = []
-    for tab in (None,) + TABS.get(slug, ()):
-        if tab is not None:
-            open_tab(page, tab)
+    for view, open_view in ((None, None),) + VIEWS.get(slug, ()):
+        if open_view is not None:
+            open_view(page)
         for width, height in SIZES:
             page.set_viewport_size({"width": width, "height": height})
             settle(page)
             out = page.evaluate(PROBE)
-            where = f"{slug}{'' if tab is None else ' / ' + tab} at {width}x{height}"
+            where = f"{slug}{'' if view is None else ' / ' + view} at {width}x{height}"
             assert out["count"] > 0, f"{where}: nothing measured"
-            problems += [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
-            name = slug if tab is None else f"{slug}-{tab.split()[0].lower()}"
-            full_screenshot(page, shots / f"{name}-{width}x{height}.png")
+            found = [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
+            name = slug if view is None else f"{slug}-{view.split()[0].lower()}"
+            full_page(page, ARTIFACTS / "layout" / f"{name}-{width}x{height}.png", force=bool(found))
+            problems += found
     assert not problems, "\n".join(problems)

@@ -1,5 +1,6 @@
 """Pipeline page in a real browser: a short straight-pipe tracking drawn exactly as the core runs it,
-a bad field marked and named, Cancel, screenshots at 1280, 1440 and 1920 px.
+a bad field marked and named, Cancel.  The page after a run, straight and with waypoints, is measured at
+three window sizes in test_layout.py.
 
 Uses the shared ``open_app`` fixture (tests/ui/conftest.py: the README's ``panel serve`` on a free port,
 Debian's chromium, fails on console errors and external requests).  Waits for events (the status line's
@@ -11,7 +12,6 @@ import time
 
 import numpy as np
 import pytest
-from test_browser import shot
 
 import rda_core as rda
 
@@ -114,21 +114,3 @@ def test_straight_tracking_plotted_as_the_core_runs_it(pipeline, perf):
     else:
         page.locator(".rda-pipeline-summary[data-runs='2']").wait_for()
         assert column(page, "t")[-1] == pytest.approx(3600.0)
-
-
-@pytest.mark.parametrize("width", [1280, 1440, 1920])
-def test_screenshots(pipeline, width):
-    page = pipeline
-    page.set_viewport_size({"width": width, "height": 1200})
-    enter(page, "length", 20)
-    wait_pipe_length(page, 20.0)
-    enter(page, "duration", 100)
-    page.locator(".rda-pipeline-run button").first.click()
-    wait_runs(page, 1)
-    page.locator(".rda-pipeline-status[data-state='done']").wait_for(timeout=30_000)
-    wait_frames(page)
-    shot(page, f"pipeline-{width}")
-    page.locator(".rda-pipeline-kind").get_by_text("Waypoints", exact=True).click()
-    page.locator(".rda-pipeline-waypoints").first.wait_for(timeout=10_000)
-    wait_frames(page)
-    shot(page, f"pipeline-waypoints-{width}")

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 from conftest import Checked
-from serving import ARTIFACTS
+from screenshots import at_widths
 from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
@@ -98,17 +98,6 @@ def hover_figures(page):
             page.mouse.move(box["x"] + box["width"] * 0.6, box["y"] + box["height"] * 0.5)
 
 
-def screenshots(page, name):
-    """The page at 1280, 1440 and 1920 px wide (tall window: the template scrolls inside)."""
-    ARTIFACTS.mkdir(exist_ok=True)
-    size = page.viewport_size
-    for width in (1280, 1440, 1920):
-        page.set_viewport_size({"width": width, "height": 2200})
-        page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
-        page.screenshot(path=str(ARTIFACTS / f"{name}-{width}.png"), full_page=True)
-    page.set_viewport_size(size)
-
-
 def test_script_in_vehicle_files_is_shown_as_text(guarded):
     page, dialogs = guarded()
     page.get_by_role("button", name="Run", exact=True).wait_for()
@@ -127,7 +116,7 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
                            " return s !== null && s.data['F_<svg/onload=alert(3)>'] !== undefined }")
     hover_figures(page)
     assert_no_script(page, dialogs)
-    screenshots(page, "safety-simulate-script-vehicle")
+    at_widths(page, "safety-simulate-script-vehicle")
     # a rejected value that carries script: quoted in the message, as text
     upload(page, "rejected.toml", rejected_value_toml())
     alert = page.locator(".rda-upload-error")
@@ -137,7 +126,7 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     upload(page, FILE_NAME_PAYLOAD, rrc_text())
     page.locator(".rda-upload-status").get_by_text(f"Loaded {FILE_NAME_PAYLOAD}").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert_no_script(page, dialogs)
-    screenshots(page, "safety-simulate-file-name")
+    at_widths(page, "safety-simulate-file-name")
     # the designer's vehicle name, opened in Simulate
     nav = page.locator(".rda-nav")
     nav.get_by_role("button", name="Vehicle designer", exact=True).click()
@@ -161,7 +150,7 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
         assert_no_script(page, dialogs)
     nav.get_by_role("button", name="Vehicle designer", exact=True).click()
     page.locator(".rda-designer-results").wait_for()
-    screenshots(page, "safety-designer")
+    at_widths(page, "safety-designer")
     assert_no_script(page, dialogs)
 
 

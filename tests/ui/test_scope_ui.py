@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from test_browser import shot
+from screenshots import at_widths
 from test_pipeline_ui import column, wait_frames
 from waiting import EVENT_TIMEOUT_MS
 
@@ -55,7 +55,4 @@ def test_scope_compares_runs_and_refuses_hostile_files(open_app, tmp_path):
                                atol=1e-7)
     assert len(column(page, "e0", "rda-scope-frames-velocity")) > 10
     page.locator(".rda-scope-metrics tr[data-dof='psi']").first.wait_for()
-    for width in (1280, 1440, 1920):
-        page.set_viewport_size({"width": width, "height": 1200})
-        wait_frames(page)
-        shot(page, f"scope-{width}")
+    at_widths(page, "scope")

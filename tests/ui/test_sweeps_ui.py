@@ -6,7 +6,8 @@ Uses the shared ``open_app`` fixture (tests/ui/conftest.py: fails on console err
 
 import pytest
 from playwright.sync_api import expect
-from test_browser import click, fill, shot
+from screenshots import shot
+from test_browser import click, fill
 from waiting import EVENT_TIMEOUT_MS, settle
 
 pytestmark = pytest.mark.browser

@@ -1,4 +1,5 @@
-"""Thrusters page in a real browser: a step response redrawn after a change, a bad constant refused, screenshots.
+"""Thrusters page in a real browser: a step response redrawn after a change, a bad constant refused, the model
+used on a vehicle in Simulate.  Each tab is measured at three window sizes in test_layout.py.
 
 Uses the shared ``open_app`` fixture (tests/ui/conftest.py: the README's ``panel serve`` on a free port,
 Debian's chromium, fails on console errors).  Waits for events (data in the browser's Bokeh source, the
@@ -7,15 +8,12 @@ status line's ``data-runs``), never fixed sleeps.
 
 import numpy as np
 import pytest
-from test_browser import shot
+from screenshots import shot
 from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
 
 pytestmark = pytest.mark.browser
-
-WIDTHS = (1280, 1440, 1920)
-
 
 def column(page, col, name="rda-thrusters-response"):
     return page.evaluate("([name, col]) => { const s = Bokeh.documents[0].get_model_by_name(name);"
@@ -119,33 +117,6 @@ def test_controller_run_is_the_cores_and_a_bad_ramp_rate_is_refused(thrusters):
     page.locator("table.rda-thr-tracking tr[data-mode='power']").first.wait_for(timeout=EVENT_TIMEOUT_MS)
 
 
-def test_screenshots(thrusters):
-    """Each tab at the three widths (the window is resized, not reloaded), then a controller run."""
-    page = thrusters
-    steady = ("() => { const s = Bokeh.documents[0].get_model_by_name('rda-thrusters-steady-speed');"
-              " return s && s.data.u_a && s.data.u_a.length > 0 }")
-    tabs = {"": None,
-            "steady-": ("Steady thrust", lambda: page.wait_for_function(steady)),
-            "tracking-": ("Thrust tracking",   # the table is in a shadow root: a locator finds it
-                          lambda: page.locator("table.rda-thr-tracking tr[data-mode='combined']").first.wait_for())}
-    for name, tab in tabs.items():
-        if tab is not None:
-            page.locator(".bk-tab", has_text=tab[0]).first.click()
-            tab[1]()
-        for width in WIDTHS:
-            page.set_viewport_size({"width": width, "height": 1200})
-            shot(page, f"thrusters-{name}{width}")
-    page.locator(".bk-tab", has_text="Response").first.click()
-    n = runs_now(page)
-    page.locator(".rda-thr-drive select").select_option(label="Combined torque/power control")
-    wait_runs(page, n + 1)
-    page.locator(".rda-thr-shape select").select_option(label="Sine")
-    wait_runs(page, n + 2)
-    for width in WIDTHS:
-        page.set_viewport_size({"width": width, "height": 1200})
-        shot(page, f"thrusters-controller-{width}")
-
-
 def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
     page = thrusters
     n = runs_now(page)
@@ -154,7 +125,7 @@ def test_use_on_vehicle_opens_simulate_which_runs_the_model(thrusters):
     wait_runs(page, n + 1)
     button = page.get_by_role("button", name="Use on vehicle in Simulate", exact=True)
     button.scroll_into_view_if_needed()
-    page.screenshot(path=str(shot.__globals__["ARTIFACTS"] / "thrusters-use-on-vehicle.png"))
+    shot(page, "thrusters-use-on-vehicle")
     button.click()
     page.wait_for_url("**/app?page=simulate", timeout=EVENT_TIMEOUT_MS)
     title = "RRC ROV II (Ambient flow (Fossen-Blanke))"

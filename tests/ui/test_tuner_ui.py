@@ -10,7 +10,8 @@ import time
 
 import pytest
 from playwright.sync_api import expect
-from test_browser import click, fill, shot
+from screenshots import shot
+from test_browser import click, fill
 from waiting import settle
 
 import rda_core as rda

@@ -3,7 +3,8 @@
 import time
 
 import pytest
-from test_browser import click, shot, wait_run
+from screenshots import shot
+from test_browser import click, wait_run
 from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
