@@ -11,13 +11,18 @@ from rda_app.shell import AppShell, build_app
 APP_DIR = pathlib.Path(__file__).resolve().parents[2] / "rda_app"
 
 
-def test_registry_pages_are_viewers():
+def test_registry_pages_are_viewers_and_every_navigation_button_opens_its_page():
     slugs = [p.slug for p in pages.PAGES]
     assert slugs[0] == "simulate" and "about" in slugs
     assert len(set(slugs)) == len(slugs)
-    for spec in pages.PAGES:
-        assert isinstance(spec.create(), pn.viewable.Viewer)
     assert pages.find("nonsense") is pages.PAGES[0]
+    shell = AppShell()
+    assert list(shell.nav.options.values()) == slugs
+    for spec in pages.PAGES:                 # each button of the navigation, as a click sets it
+        shell.nav.value = spec.slug
+        assert shell.page == spec.slug and shell.current is shell.page_object(spec.slug)
+        assert isinstance(shell.current, pn.viewable.Viewer)
+        assert type(shell.current).__name__ == spec.target.split(":")[1]
 
 
 def test_navigation_switches_pages():

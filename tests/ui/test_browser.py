@@ -52,8 +52,8 @@ def paper_result():
 def test_pages_navigation_and_screenshots(open_app, app_server):
     """The navigation lists every page, Simulate first; a button and a link open a page; assets are local.
 
-    Every navigation button is clicked, on a session with a hostile vehicle file, in
-    test_safety_ui.py; every page is measured and photographed at three sizes in test_layout.py.
+    Every navigation button opens its page in tests/app/test_shell.py; every page is opened and
+    measured at three sizes in test_layout.py.
     """
     page = open_app()
     page.get_by_role("button", name="Run", exact=True).wait_for()

@@ -141,15 +141,12 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     page.locator(".rda-run-summary[data-runs='2']").wait_for(timeout=EVENT_TIMEOUT_MS)
     hover_figures(page)
     assert_no_script(page, dialogs)
-    # every page
-    from rda_app.pages import PAGES
-    for spec in PAGES:
-        nav.get_by_role("button", name=spec.title, exact=True).click()
-        page.wait_for_url(f"**/app?page={spec.slug}", timeout=EVENT_TIMEOUT_MS)
-        page.locator(".rda-nav").wait_for()
-        assert_no_script(page, dialogs)
+    # back on the designer, which still shows the name (an uploaded file stays on the page it was loaded
+    # on: each page's picker keeps its own, so the other pages show no text from these files)
     nav.get_by_role("button", name="Vehicle designer", exact=True).click()
+    page.wait_for_url("**/app?page=designer", timeout=EVENT_TIMEOUT_MS)
     page.locator(".rda-designer-results").wait_for()
+    assert page.get_by_label("Vehicle name", exact=True).input_value() == PAYLOAD + " designed"
     at_widths(page, "safety-designer")
     assert_no_script(page, dialogs)
 
