@@ -30,7 +30,7 @@ def _edit_cell(page, row, field, value):
     editor.press("Enter")
 
 
-def test_edit_mass_changes_cg_and_inertia(designer):
+def test_edit_mass_changes_cg_and_inertia_and_an_invalid_edit_is_named(designer):
     cg0 = designer.inner_text(".rda-design-cg")
     inertia0 = designer.inner_text(".rda-design-inertia")
     _edit_cell(designer, 1, "mass", 40)                      # barrel port
@@ -42,13 +42,11 @@ def test_edit_mass_changes_cg_and_inertia(designer):
     assert designer.inner_text(".rda-design-cg") != cg0
     assert designer.inner_text(".rda-design-inertia") != inertia0
     assert f"{expected.mass.inertia[0, 0]:.5g}" in designer.inner_text(".rda-design-inertia")
-
-
-def test_invalid_edit_shows_component_and_field(designer):
+    # an invalid edit names the component and the field, and the last valid results stay
     _edit_cell(designer, 3, "length", 0)                     # float port
-    expect = pytest.importorskip("playwright.sync_api").expect
     expect(designer.locator(".rda-designer-error").last).to_contain_text(
         "component 'float port'.length: must be > 0", timeout=EVENT_TIMEOUT_MS)
+    expect(designer.locator(".rda-design-mass")).to_have_text(f"{expected.mass.mass:.5g} kg")
 
 
 def test_tether_fit(designer):

@@ -88,19 +88,6 @@ def test_the_simulation_stops_when_the_tab_closes(browser, app_server):
         time.sleep(0.1)                                         # polling the log for the event
 
 
-def test_a_waypoint_pipe_from_the_table(open_app):
-    """Choosing the waypoint pipe shows its table and redraws the pipe (no console warning: the scope's lines go
-    before their columns when the run is rebuilt)."""
-    page = open_app("?page=pilot")
-    page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)
-    page.locator("select").filter(has_text="Waypoints").select_option(label="Waypoints (table below)")
-    page.locator(".rda-pilot-waypoints").wait_for(timeout=60_000)
-    # the last waypoint of the table (80 m north, 20 m east) ends the pipe drawn
-    page.wait_for_function("() => { const d = Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data;"
-                           " const n = d.north.length; return n > 2 && Math.abs(d.north[n - 1] - 80) < 1e-6"
-                           " && Math.abs(d.east[n - 1] - 20) < 1e-6 }", timeout=60_000)
-
-
 PIPE_JS = "() => Array.from(Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data.north)"
 
 
@@ -113,7 +100,11 @@ def test_a_huge_turning_radius_is_named_in_view_and_the_run_kept(open_app):
     page.locator(".rda-pilot-gamepad").wait_for(timeout=60_000)
     page.locator("select").filter(has_text="Waypoints").select_option(label="Waypoints (table below)")
     page.locator(".rda-pilot-waypoints:visible").wait_for(timeout=60_000)
-    page.wait_for_function("() => Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data.north.at(-1) === 80")
+    # the waypoint pipe is drawn to the table's last waypoint (80 m north, 20 m east; no console warning: the
+    # scope's lines go before their columns when the run is rebuilt)
+    page.wait_for_function("() => { const d = Bokeh.documents[0].get_model_by_name('rda-pilot-pipe').data;"
+                           " const n = d.north.length; return n > 2 && Math.abs(d.north[n - 1] - 80) < 1e-6"
+                           " && Math.abs(d.east[n - 1] - 20) < 1e-6 }", timeout=60_000)
     pipe = page.evaluate(PIPE_JS)
     box = page.locator(".rda-pilot-wp-radius input")
     box.fill("1e300")

@@ -133,18 +133,7 @@ def test_gain_entry_and_slider_change_the_plot(tuner, perf, tmp_path):
     shot(page, "tuner-pinned")
 
 
-def test_bad_gain_shows_message(tuner):
-    page = tuner
-    before = data(page)["z"]
-    entry = page.locator(".rda-gain-Kd-x input").first
-    entry.fill("-1")
-    entry.press("Enter")
-    page.locator(".rda-tuner-error").get_by_text("Kd x [N s/m]: must be >= 0", exact=False).wait_for(timeout=20_000)
-    assert "Traceback" not in page.content()
-    assert data(page)["z"] == before
-
-
-def test_auto_tune_cancel_then_run(tuner, perf):
+def test_auto_tune_cancel_then_run_and_a_bad_gain_keeps_the_tuned_run(tuner, perf):
     page = tuner
     fill(page, "Max. evaluations", 5000)
     click(page, "Auto-tune")
@@ -164,6 +153,15 @@ def test_auto_tune_cancel_then_run(tuner, perf):
     page.get_by_text("paper → tuned", exact=False).wait_for(timeout=20_000)
     assert page.locator(".rda-gain-Kp-z input").first.input_value() not in ("9", "9.0", "9.00")
     shot(page, "tuner-auto-tuned")
+    # a bad gain: refused by name, the tuned run stays on screen (one page for both: a tuner page load is the
+    # costly part of these tests)
+    before = data(page)["z"]
+    entry = page.locator(".rda-gain-Kd-x input").first
+    entry.fill("-1")
+    entry.press("Enter")
+    page.locator(".rda-tuner-error").get_by_text("Kd x [N s/m]: must be >= 0", exact=False).wait_for(timeout=20_000)
+    assert "Traceback" not in page.content()
+    assert data(page)["z"] == before
 
 
 def test_robustness_tab(tuner, perf):
