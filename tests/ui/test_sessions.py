@@ -30,6 +30,9 @@ ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "4"))
 #: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
 LIFETIME_MS = 1500
 MEMORY_SLACK_MB = 15.0
+#: the server's job pool (RDA_MAX_WORKERS; the image's default is the CPU count): one, so that the long jobs
+#: below hold one core, not every core of the machine the other tests share
+SERVER_MAX_WORKERS = 1
 
 
 def _entrypoint():
@@ -62,7 +65,8 @@ def server():
     argv[argv.index("--port") + 1] = str(port)
     # the image's options, with sessions discarded quickly (argparse takes the last value)
     argv += ["--unused-session-lifetime", str(LIFETIME_MS), "--check-unused-sessions", "500"]
-    srv = Server(argv, port, env={"BOKEH_ALLOW_WS_ORIGIN": f"localhost:{port},127.0.0.1:{port}"},
+    srv = Server(argv, port, env={"BOKEH_ALLOW_WS_ORIGIN": f"localhost:{port},127.0.0.1:{port}",
+                                  "RDA_MAX_WORKERS": str(SERVER_MAX_WORKERS)},
                  log_name="panel-sessions.log")
     try:
         srv.wait_http("liveness", timeout=90)
@@ -246,11 +250,11 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, 
             page.wait_for_timeout(300)
             page.get_by_role("button", name="Run", exact=True).click()
             contexts.append(context)
-        expected = min(3, jobs.MAX_WORKERS)
+        expected = min(3, SERVER_MAX_WORKERS)
         running = _poll(lambda: len(job_workers(server.proc.pid)) >= expected and job_workers(server.proc.pid), 60)
         assert running and len(running) == expected, running
         busy_live, busy_session = _liveness_ms(server), _session_ms(server)
-        assert len(job_workers(server.proc.pid)) <= jobs.MAX_WORKERS
+        assert len(job_workers(server.proc.pid)) <= SERVER_MAX_WORKERS
     finally:
         for context in contexts:
             context.close()
@@ -258,7 +262,7 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, 
     gone = _poll(lambda: not job_workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
     med = statistics.median
     _report("sessions-latency.txt", [
-        f"RDA_MAX_WORKERS = {jobs.MAX_WORKERS} on {os.cpu_count()} CPUs; 3 long RK4 simulations requested, "
+        f"RDA_MAX_WORKERS = {SERVER_MAX_WORKERS} on {os.cpu_count()} CPUs; 3 long RK4 simulations requested, "
         f"{len(running)} running, {3 - len(running)} queued",
         f"GET /liveness: idle median {med(idle_live):.1f} ms (max {max(idle_live):.1f}), "
         f"with the jobs median {med(busy_live):.1f} ms (max {max(busy_live):.1f})",
