@@ -76,7 +76,7 @@ def test_pages_navigation_and_screenshots(open_app, app_server):
                          ".some(l => l.href.includes('rda-static/css/rda.css'))")
 
 
-def test_paper_preset_run_plots_and_csv(open_app, perf, tmp_path):
+def test_paper_preset_run_plots_csv_then_a_bad_file_and_a_bad_field(open_app, perf, tmp_path):
     page = open_app()
     page.wait_for_function(SOURCE_JS)
     before = source_data(page)
@@ -115,17 +115,12 @@ def test_paper_preset_run_plots_and_csv(open_app, perf, tmp_path):
     last = list(csv.reader(io.StringIO(text)))[-1]
     assert [float(v) for v in last] == [float(a[-1]) for _, _, a in res.columns()]
     assert text == expected
-
-
-def test_bad_vehicle_file_and_bad_field(open_app, tmp_path):
-    page = open_app()
-    click(page, "Run")  # the default scenario
-    wait_run(page, 1)
-    before = source_data(page, ("t", "u", "c_T1"))
+    # a bad vehicle file: the loader's key and reason, the vehicle and the results stay
+    shown = source_data(page, ("t", "x", "z"))
     bad = rda.vehicles.builtin_path("rrc_rov2").read_text(encoding="utf-8").replace("mass = 113.2", "mass = -1")
-    path = tmp_path / "bad_rov.toml"
-    path.write_text(bad, encoding="utf-8")
-    page.locator("input[type=file]").set_input_files(str(path))
+    bad_path = tmp_path / "bad_rov.toml"
+    bad_path.write_text(bad, encoding="utf-8")
+    page.locator("input[type=file]").set_input_files(str(bad_path))
     alert = page.locator(".rda-upload-error")
     alert.get_by_text("rigid_body.mass").wait_for(timeout=EVENT_TIMEOUT_MS)
     alert.get_by_text("must be > 0").wait_for()
@@ -135,10 +130,10 @@ def test_bad_vehicle_file_and_bad_field(open_app, tmp_path):
     click(page, "Run")
     page.locator(".rda-run-error").get_by_text("Duration").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert "Traceback" not in page.content()
-    assert source_data(page, ("t", "u", "c_T1")) == before
+    assert source_data(page, ("t", "x", "z")) == shown
 
 
-def test_sessions_do_not_share_state(open_app):
+def test_sessions_do_not_share_state_and_cancel_keeps_both_live(open_app, perf):
     a = open_app()
     b = open_app()
     click(a, "Paper example")
@@ -155,11 +150,7 @@ def test_sessions_do_not_share_state(open_app):
     assert b.get_by_text("z overshoots to about 1.68 m").is_hidden()
     b_rows = b.evaluate("() => Bokeh.documents[0].get_model_by_name('rda-results').data.t.length")
     assert b_rows == 1  # still the empty figures
-
-
-def test_cancel_keeps_page_and_other_sessions_live(open_app, perf):
-    a = open_app()
-    b = open_app()
+    # a long run in A (cancelled below) while B runs: both pages stay live
     a.get_by_label("Solver", exact=True).select_option("RK4")
     fill(a, "Duration [s]", "3000")  # about 30 s of work
     settle(a)
@@ -172,7 +163,7 @@ def test_cancel_keeps_page_and_other_sessions_live(open_app, perf):
     click(b, "Run")
     wait_run(b, 1, timeout=EVENT_TIMEOUT_MS)
     perf["other session's run while a long run is in progress"] = time.perf_counter() - t0
-    # A's page is live: navigate away and back, then cancel
+    # A's page is live: cancel its run
     click(a, "Cancel")
     a.locator(".rda-run-error").get_by_text("Cancelled").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert a.get_by_role("button", name="Run", exact=True).is_enabled()
