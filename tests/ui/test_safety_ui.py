@@ -151,15 +151,15 @@ def test_script_in_vehicle_files_is_shown_as_text(guarded):
     assert_no_script(page, dialogs)
 
 
-@pytest.mark.parametrize("slug,error_css", [("tuner", ".rda-upload-error"), ("analysis", ".rda-upload-error")])
-def test_script_in_vehicle_files_on_other_pages(guarded, slug, error_css):
-    """The vehicle picker is shared: the same files on the Tuner and Analysis pages."""
-    page, dialogs = guarded(f"?page={slug}")
+def test_script_in_vehicle_files_on_the_tuner(guarded):
+    """The vehicle picker is the same component on every page: the same files on the Tuner (the Analysis
+    page: below, with its report)."""
+    page, dialogs = guarded("?page=tuner")
     page.locator("input[type=file]").wait_for()
     upload(page, "evil.toml", evil_toml())
     page.locator(".rda-upload-status").get_by_text("Loaded evil.toml").wait_for(timeout=EVENT_TIMEOUT_MS)
     upload(page, "rejected.toml", rejected_value_toml())
-    page.locator(error_css).get_by_text("rigid_body.mass", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
+    page.locator(".rda-upload-error").get_by_text("rigid_body.mass", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
     hover_figures(page)
     assert_no_script(page, dialogs)
 
@@ -168,7 +168,8 @@ def test_script_in_vehicle_files_on_other_pages(guarded, slug, error_css):
 def test_analysis_report_of_a_hostile_file_runs_no_script(guarded, tmp_path):
     """The Analysis page and its downloaded HTML report, for a file with script in every string
     field: the dashboard, the report opened in the browser and every report figure's tooltips
-    show the names as text (no dialog, the sentinel untouched)."""
+    show the names as text (no dialog, the sentinel untouched); then a rejected value that carries
+    script."""
     page, dialogs = guarded("?page=analysis")
     page.locator("input[type=file]").wait_for()
     upload(page, "evil.toml", evil_toml())
@@ -191,6 +192,11 @@ def test_analysis_report_of_a_hostile_file_runs_no_script(guarded, tmp_path):
     report.get_by_text("c_}<img/src=x/onerror=alert(2)>{", exact=False).first.wait_for()
     hover_figures(report)
     assert_no_script(report, report_dialogs)
+    assert_no_script(page, dialogs)
+    # a rejected value that carries script, on this page's picker: quoted in the message, as text
+    upload(page, "rejected.toml", rejected_value_toml())
+    page.locator(".rda-upload-error").get_by_text("rigid_body.mass", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
+    hover_figures(page)
     assert_no_script(page, dialogs)
 
 def expected_default_run(name):
