@@ -48,7 +48,7 @@ def ident(open_app):
     return page
 
 
-def test_short_sweep_plots_the_cores_points(ident):
+def test_short_sweep_plots_the_cores_points_then_a_saturation_its_describing_function(ident):
     page = ident
     short_sweep(page, 1)
     fra = rda.identification.frequency_response(
@@ -67,6 +67,20 @@ def test_short_sweep_plots_the_cores_points(ident):
     page.locator(".rda-ident-error").get_by_text("Amplitude (input unit): must be > 0", exact=False).wait_for(
         timeout=EVENT_TIMEOUT_MS)
     assert page.locator(".rda-ident-summary[data-runs='1']").count() == 1
+    # the amplitude back (5) and a saturation of 2: its describing function N(A) on the plot
+    enter(page, ".rda-ident-amplitude", 5)
+    page.get_by_text("Measurement, distortion, fit", exact=True).first.click()
+    for css, value in {".rda-ident-sat": 2.0, ".rda-ident-repeats": 3, ".rda-ident-noise": 1e-4,
+                       ".rda-ident-npoles": 1}.items():
+        page.locator(f"{css} input").first.wait_for(timeout=EVENT_TIMEOUT_MS)
+        enter(page, css, value)
+    short_sweep(page, 2)
+    N = rda.identification.saturation_df(5.0, 2.0)
+    page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
+    np.testing.assert_allclose(column(page, "gp"), np.array(column(page, "gl")) + 20 * np.log10(N), atol=1e-9)
+    assert np.all(np.array(column(page, "ghi")) > np.array(column(page, "gm")))
+    assert np.all(np.isfinite(column(page, "gf")))
+    shot(page, "identification-saturation-1440")
 
 
 def residuals(page):
@@ -108,19 +122,3 @@ def test_damping_fit_plots_the_cores_residuals_and_refuses_hostile_files(ident, 
     page.locator(".rda-ident-upload input[type=file]").first.set_input_files(str(big))
     page.locator(".rda-ident-upload-status").get_by_text("logged runs are limited to", exact=False).wait_for(
         timeout=EVENT_TIMEOUT_MS)
-
-
-def test_saturation_shows_its_describing_function(ident):
-    page = ident
-    page.get_by_text("Measurement, distortion, fit", exact=True).first.click()
-    for css, value in {".rda-ident-sat": 2.0, ".rda-ident-repeats": 3, ".rda-ident-noise": 1e-4,
-                       ".rda-ident-npoles": 1}.items():
-        page.locator(f"{css} input").first.wait_for(timeout=EVENT_TIMEOUT_MS)
-        enter(page, css, value)
-    short_sweep(page, 1)
-    N = rda.identification.saturation_df(5.0, 2.0)
-    page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
-    np.testing.assert_allclose(column(page, "gp"), np.array(column(page, "gl")) + 20 * np.log10(N), atol=1e-9)
-    assert np.all(np.array(column(page, "ghi")) > np.array(column(page, "gm")))
-    assert np.all(np.isfinite(column(page, "gf")))
-    shot(page, "identification-saturation-1440")

@@ -76,7 +76,7 @@ def test_monte_carlo_plots_chunks_as_they_arrive(sweeps):
     shot(page, "sweeps-monte-carlo")
 
 
-def test_a_huge_sweep_is_refused_with_its_reason_and_two_tabs_keep_their_own(sweeps):
+def test_a_huge_sweep_is_refused_two_tabs_keep_their_own_and_cancel_keeps_the_chunks(sweeps):
     one, two = sweeps(), sweeps()
     fill(one, "Samples", "1000000000000")
     settle(one)
@@ -90,17 +90,14 @@ def test_a_huge_sweep_is_refused_with_its_reason_and_two_tabs_keep_their_own(swe
     two.locator(".rda-sweeps-summary[data-runs='1']").wait_for(timeout=EVENT_TIMEOUT_MS)
     assert summary(two)["n"] == 8 and summary(one)["n"] == 0
     shot(one, "sweeps-refused")
-
-
-def test_cancel_keeps_the_chunks_that_arrived(sweeps):
-    page = sweeps()
-    fill(page, "Samples", 10000)
-    fill(page, "Duration [s]", 100)
-    settle(page)
-    click(page, "Run sweep")
-    page.locator(".rda-sweeps-summary:not([data-chunks='0'])").wait_for(timeout=EVENT_TIMEOUT_MS)
-    click(page, "Cancel")
-    expect(page.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=EVENT_TIMEOUT_MS)
-    n = summary(page)["n"]
+    # the first tab runs a long sweep and cancels it: the chunks that arrived stay
+    fill(one, "Samples", 10000)
+    fill(one, "Duration [s]", 100)
+    settle(one)
+    click(one, "Run sweep")
+    one.locator(".rda-sweeps-summary:not([data-chunks='0'])").wait_for(timeout=EVENT_TIMEOUT_MS)
+    click(one, "Cancel")
+    expect(one.locator(".rda-sweeps-status")).to_have_attribute("data-state", "cancelled", timeout=EVENT_TIMEOUT_MS)
+    n = summary(one)["n"]
     assert 0 < n < 10000
-    expect(page.locator(".rda-sweeps-error")).to_contain_text("cancelled")
+    expect(one.locator(".rda-sweeps-error")).to_contain_text("cancelled")
