@@ -100,10 +100,11 @@ def test_page_fits(open_app, slug):
     if slug in READY:
         page.locator(READY[slug]).first.wait_for(state="attached", timeout=EVENT_TIMEOUT_MS)
     problems = []
-    for view, open_view in ((None, None),) + VIEWS.get(slug, ()):
+    for k, (view, open_view) in enumerate(((None, None),) + VIEWS.get(slug, ())):
         if open_view is not None:
             open_view(page)
-        for width, height in SIZES:
+        # every other view measures from the largest size down: the window is already at its first size
+        for width, height in (SIZES if k % 2 == 0 else SIZES[::-1]):
             page.set_viewport_size({"width": width, "height": height})
             settle(page)
             out = page.evaluate(PROBE)
