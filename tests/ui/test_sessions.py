@@ -7,6 +7,7 @@ opened by the page's HTTP request (the server builds the whole page and its docu
 as for a browser tab) and, for the jobs, with Playwright.
 """
 
+import asyncio
 import gc
 import os
 import statistics
@@ -17,7 +18,7 @@ import weakref
 import dockerfile
 import pytest
 from serving import ARTIFACTS, REPO, Server, free_port, job_workers
-from waiting import EVENT_TIMEOUT_MS
+from ws_session import open_session
 
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
@@ -229,35 +230,39 @@ def _session_ms(server, n=3, slug="about"):
     return out
 
 
-@pytest.mark.browser
-def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server, browser):
-    """Three long simulations from three browser sessions: at most RDA_MAX_WORKERS workers
-    (the others queue), other sessions stay responsive, and closing the tabs ends every worker."""
+def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server):
+    """Three long simulations from three sessions: at most RDA_MAX_WORKERS workers (the others queue),
+    other sessions stay responsive, and closing the sessions ends every worker.
+
+    The sessions are scripted websocket clients (``ws_session.py``): each loads the Simulate page, sends
+    what a page sends when its user types a duration, picks RK4 and presses Run, and closes its websocket
+    as a closed tab does.  What is tested is the server's side; a browser would only draw the pages."""
     from rda_app import jobs
-    idle_live, idle_session = _liveness_ms(server), _session_ms(server)
-    contexts = []
-    try:
-        for _ in range(3):
-            context = browser.new_context()
-            page = context.new_page()
-            with page.expect_console_message(lambda m: "Websocket connection 0 is now open" in m.text,
-                                             timeout=EVENT_TIMEOUT_MS):
-                page.goto(server.url + "app?page=simulate")
-            box = page.get_by_label("Duration [s]", exact=True)
-            box.fill("100000")
-            box.press("Enter")
-            page.get_by_label("Solver", exact=True).select_option("RK4")
-            page.wait_for_timeout(300)
-            page.get_by_role("button", name="Run", exact=True).click()
-            contexts.append(context)
-        expected = min(3, SERVER_MAX_WORKERS)
-        running = _poll(lambda: len(job_workers(server.proc.pid)) >= expected and job_workers(server.proc.pid), 60)
-        assert running and len(running) == expected, running
-        busy_live, busy_session = _liveness_ms(server), _session_ms(server)
-        assert len(job_workers(server.proc.pid)) <= SERVER_MAX_WORKERS
-    finally:
-        for context in contexts:
-            context.close()
+
+    async def scenario():
+        idle = await asyncio.to_thread(lambda: (_liveness_ms(server), _session_ms(server)))
+        sessions = []
+        try:
+            for _ in range(3):
+                s = await open_session(server.url + "app?page=simulate")
+                await s.set(s.one(type="Spinner", title="Duration [s]"), "value", 100000.0)
+                await s.set(s.one(type="CustomSelect", title="Solver"), "value", "RK4")
+                await s.click(s.one(type="Button", label="Run"))
+                sessions.append(s)
+                if len(sessions) == 1:   # the first one runs (100000 s of RK4: it runs until its session ends)
+                    await s.until(lambda s=s: any("Running" in t for t in s.texts()), "the first run's status", 60)
+            expected = min(3, SERVER_MAX_WORKERS)
+            running = await asyncio.to_thread(
+                _poll, lambda: len(job_workers(server.proc.pid)) >= expected and job_workers(server.proc.pid), 60)
+            assert running and len(running) == expected, running
+            busy = await asyncio.to_thread(lambda: (_liveness_ms(server), _session_ms(server)))
+            assert len(job_workers(server.proc.pid)) <= SERVER_MAX_WORKERS
+        finally:
+            for s in sessions:
+                s.close()
+        return idle, busy, running
+
+    (idle_live, idle_session), (busy_live, busy_session), running = asyncio.run(scenario())
     # the tabs are closed: the server drops the sessions, which cancels their jobs (queued ones never start)
     gone = _poll(lambda: not job_workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
     med = statistics.median

@@ -76,6 +76,8 @@ class ScriptedSession:
         assert ack.msgtype == "ACK", ack.msgtype
         await Protocol().create("PULL-DOC-REQ").send(self._conn)
         reply = await self._message()
+        while reply.msgtype == "PATCH-DOC":   # a change made before the pull: the pulled document holds it
+            reply = await self._message()
         assert reply.msgtype == "PULL-DOC-REPLY", reply.msgtype
         self._collect(reply.content["doc"], {})
         self._reader = asyncio.get_running_loop().create_task(self._read())
