@@ -54,33 +54,31 @@ def wait_held(page, dof, beyond):
         page.wait_for_timeout(50)
 
 
-def test_keys_fly_the_vehicle_and_station_keeping_holds_it(open_app):
-    page = open_app("?page=pilot")
-    start(page, "5 x")                                          # 5 s of simulation per second: a shorter test
-    assert abs(last(page, "north")) < 1e-3 and abs(last(page, "east")) < 1e-3
-    page.keyboard.down("KeyW")                                 # surge: bow north, so north grows
-    wait_last(page, "d.north > 0.3 && d.scope_d_surge === 1")
-    assert abs(last(page, "east")) < 0.01
-    page.keyboard.up("KeyW")
-    hold = wait_held(page, "x", 0.3)
-    assert set(hold) == {"x", "y", "z", "psi"}
-    # it comes back to where the key was released (it overshoots: the set point is taken while moving), and stops
-    wait_last(page, f"Math.abs(d.north - {hold['x']!r}) < 0.02 && Math.abs(d.scope_u) < 0.002")
-    assert abs(last(page, "east") - hold["y"]) < 0.02
-    page.keyboard.down("KeyD")                                 # sway to starboard: east grows
-    wait_last(page, "d.east > 0.2 && d.scope_d_sway === 1")
-    page.keyboard.up("KeyD")
-    hold = wait_held(page, "y", 0.2)
-    wait_last(page, f"Math.abs(d.east - {hold['y']!r}) < 0.02 && Math.abs(d.scope_v) < 0.002")
-
-
-def test_the_simulation_stops_when_the_tab_closes(browser, app_server):
+def test_keys_fly_the_vehicle_station_keeping_holds_it_and_the_simulation_stops_with_the_tab(browser, app_server):
     context = browser.new_context(viewport={"width": 1500, "height": 1000})
     checked = Checked(context.new_page())
-    page = checked.open(app_server.url + "app?page=pilot")
-    start(page)
-    before = app_server.log().count("pilot simulation paused: no browser connected")
-    context.close()
+    try:
+        page = checked.open(app_server.url + "app?page=pilot")
+        start(page, "5 x")                                          # 5 s of simulation per second: a shorter test
+        assert abs(last(page, "north")) < 1e-3 and abs(last(page, "east")) < 1e-3
+        page.keyboard.down("KeyW")                                 # surge: bow north, so north grows
+        wait_last(page, "d.north > 0.3 && d.scope_d_surge === 1")
+        assert abs(last(page, "east")) < 0.01
+        page.keyboard.up("KeyW")
+        hold = wait_held(page, "x", 0.3)
+        assert set(hold) == {"x", "y", "z", "psi"}
+        # it comes back to where the key was released (it overshoots: the set point is taken while moving), and stops
+        wait_last(page, f"Math.abs(d.north - {hold['x']!r}) < 0.02 && Math.abs(d.scope_u) < 0.002")
+        assert abs(last(page, "east") - hold["y"]) < 0.02
+        page.keyboard.down("KeyD")                                 # sway to starboard: east grows
+        wait_last(page, "d.east > 0.2 && d.scope_d_sway === 1")
+        page.keyboard.up("KeyD")
+        hold = wait_held(page, "y", 0.2)
+        wait_last(page, f"Math.abs(d.east - {hold['y']!r}) < 0.02 && Math.abs(d.scope_v) < 0.002")
+        # the tab closes: the server pauses the session's simulation
+        before = app_server.log().count("pilot simulation paused: no browser connected")
+    finally:
+        context.close()
     assert not checked.errors, "\n".join(checked.errors)
     deadline = time.monotonic() + 60
     while app_server.log().count("pilot simulation paused: no browser connected") == before:
