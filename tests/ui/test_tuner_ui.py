@@ -81,9 +81,29 @@ def timed_entry(page, selector, value):
     return page.evaluate("() => [window.__data - window.__t0, window.__drawn - window.__t0]")
 
 
-def test_gain_entry_and_slider_change_the_plot(tuner, perf, tmp_path):
+def test_robustness_tab_then_gain_entry_and_slider_change_the_plot(tuner, perf, tmp_path):
+    """The Robustness tab's Monte Carlo and worst case for the paper's gains, then (back on the Response tab)
+    typed gains and a slider drag redraw the response (one tuner page for both: its load is the costly part)."""
     page = tuner
     shot(page, "tuner-paper-preset")
+    page.locator(".bk-tab", has_text="Robustness").first.click()
+    fill(page, "Samples", 30)
+    t0 = time.perf_counter()
+    click(page, "Run Monte Carlo")
+    page.locator(".rda-tuner-mc-done[data-n='30']").wait_for(timeout=120_000)
+    perf["tuner: Monte Carlo 30 samples x 100 s (worker) -> envelope shown"] = time.perf_counter() - t0
+    page.get_by_text("pass rate 0.0 %", exact=False).wait_for()
+    env = data(page, "rda-tuner-envelope", ("t", "z_min", "z_max", "z_nom"))
+    assert len(env["t"]) == 201
+    assert all(lo <= hi for lo, hi in zip(env["z_min"], env["z_max"]))
+    click(page, "Worst case")
+    page.locator(".rda-tuner-wc-done").wait_for(timeout=120_000)
+    assert len(data(page, "rda-tuner-worst", ("t", "z_worst"))["z_worst"]) == 201
+    shot(page, "tuner-robustness")
+    page.locator(".bk-tab", has_text="Response").first.click()
+    page.wait_for_function("() => { const s = Bokeh.documents[0].get_model_by_name('rda-tuner-response');"
+                           " return s && s.data.t.length > 0 }")
+    settle(page)
     page.evaluate(LISTEN_JS)
     n0 = runs(page)
     data_ms, drawn_ms, server = [], [], []
@@ -162,21 +182,3 @@ def test_auto_tune_cancel_then_run_and_a_bad_gain_keeps_the_tuned_run(tuner, per
     page.locator(".rda-tuner-error").get_by_text("Kd x [N s/m]: must be >= 0", exact=False).wait_for(timeout=20_000)
     assert "Traceback" not in page.content()
     assert data(page)["z"] == before
-
-
-def test_robustness_tab(tuner, perf):
-    page = tuner
-    page.locator(".bk-tab", has_text="Robustness").first.click()
-    fill(page, "Samples", 30)
-    t0 = time.perf_counter()
-    click(page, "Run Monte Carlo")
-    page.locator(".rda-tuner-mc-done[data-n='30']").wait_for(timeout=120_000)
-    perf["tuner: Monte Carlo 30 samples x 100 s (worker) -> envelope shown"] = time.perf_counter() - t0
-    page.get_by_text("pass rate 0.0 %", exact=False).wait_for()
-    env = data(page, "rda-tuner-envelope", ("t", "z_min", "z_max", "z_nom"))
-    assert len(env["t"]) == 201
-    assert all(lo <= hi for lo, hi in zip(env["z_min"], env["z_max"]))
-    click(page, "Worst case")
-    page.locator(".rda-tuner-wc-done").wait_for(timeout=120_000)
-    assert len(data(page, "rda-tuner-worst", ("t", "z_worst"))["z_worst"]) == 201
-    shot(page, "tuner-robustness")
