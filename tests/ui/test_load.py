@@ -36,7 +36,6 @@ server, and Bokeh then builds each of them a second time.
 """
 
 import asyncio
-import concurrent.futures
 import itertools
 import os
 import re
@@ -48,7 +47,7 @@ import pytest
 from conftest import CHROMIUM_ARGS, TEST_CHROMIUM, Checked
 from serving import ARTIFACTS, Server, free_port, job_workers, quick_start_argv, server_tracebacks
 from waiting import settle
-from ws_session import open_session
+from ws_session import open_session, run
 
 import rda_core as rda
 
@@ -341,12 +340,6 @@ async def _a_class(server, url, gains, expected, z):
             "t_open": t_open, "elapsed": time.monotonic() - t_start}
 
 
-def _run(coroutine):
-    """Run ``coroutine`` in an event loop of its own thread (Playwright's sync API holds this thread's)."""
-    with concurrent.futures.ThreadPoolExecutor(1) as pool:
-        return pool.submit(asyncio.run, coroutine).result()
-
-
 def test_a_classroom_on_one_server(server, unthrottled):
     url = server.url + "app?page=simulate"
     pid = server.proc.pid
@@ -363,11 +356,11 @@ def test_a_classroom_on_one_server(server, unthrottled):
     _close(server, warm)
     baseline = _rss_mib(pid)
 
-    cls = _run(_a_class(server, url, gains, expected, z))
+    cls = run(_a_class(server, url, gains, expected, z))
     left = job_workers(pid)
     peak = max(cls["samples"] + [_rss_mib(pid, "VmHWM")])
     after = _rss_mib(pid)
-    again = _run(_a_class(server, url, again_gains, expected, z))  # the memory the class left must be reused
+    again = run(_a_class(server, url, again_gains, expected, z))  # the memory the class left must be reused
     after_again = _rss_mib(pid)
     share = (peak - baseline) / SESSIONS
     load = os.getloadavg()

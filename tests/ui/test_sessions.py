@@ -18,7 +18,7 @@ import weakref
 import dockerfile
 import pytest
 from serving import ARTIFACTS, REPO, Server, free_port, job_workers
-from ws_session import open_session
+from ws_session import open_session, run
 
 #: the pages whose module exists (others may be in progress)
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
@@ -262,7 +262,7 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server):
                 s.close()
         return idle, busy, running
 
-    (idle_live, idle_session), (busy_live, busy_session), running = asyncio.run(scenario())
+    (idle_live, idle_session), (busy_live, busy_session), running = run(scenario())
     # the tabs are closed: the server drops the sessions, which cancels their jobs (queued ones never start)
     gone = _poll(lambda: not job_workers(server.proc.pid), LIFETIME_MS / 1000 + jobs.CANCEL_GRACE + 30)
     med = statistics.median

@@ -20,6 +20,7 @@ arriving in binary buffers are kept as bytes; :meth:`ScriptedSession.column` dec
 
 import asyncio
 import base64
+import concurrent.futures
 import re
 import time
 
@@ -239,3 +240,12 @@ async def open_session(url):
     session = ScriptedSession(ws)
     await session._start()
     return session
+
+
+def run(coroutine):
+    """Run ``coroutine`` in an event loop of its own thread and return its result.
+
+    A test process may already run an event loop in its main thread (Playwright's sync API does, once a
+    browser test has run in it), and ``asyncio.run`` refuses to start a second one there."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coroutine).result()
