@@ -31,6 +31,11 @@ skipped (its job then warms it), and the reason is logged.
 
 import logging
 
+import rda_core as rda
+from rda_app.components import controllers, tuner_model
+from rda_core import jit
+from rda_core.errors import KernelNotCachedError
+
 LOG = logging.getLogger("rda_app")
 #: duration of each warming run [s]
 WARM_T_FINAL = 0.1
@@ -40,25 +45,15 @@ WARM_SETPOINT = (0.1, 0.0, 0.1, 0.0, 0.0, 0.1)
 NOT_WARMED = {"nps_auv": "its constructor trims the propeller speed with a parallel (batched) kernel"}
 
 
-def _controllers(vehicle):
-    """The controller names of every plant a page offers for ``vehicle`` (None: open loop)."""
-    from rda_app.components import controllers
-    return [None, *controllers.offered(vehicle)[0]]
-
-
 def warm_vehicle(name):
-    """Run every plant of library vehicle ``name`` for :data:`WARM_T_FINAL` whose kernels are in the
-    kernel cache (:func:`rda_core.jit.cached_only`); returns how many ran."""
-    import rda_core as rda
-    from rda_core import jit
-    from rda_core.errors import KernelNotCachedError
-    with jit.cached_only():
-        vehicle = rda.vehicles.load(name)
+    """Run every plant a page offers for library vehicle ``name`` (open loop, and each controller that
+    applies) for :data:`WARM_T_FINAL`, if its kernels are in the kernel cache; returns how many ran.
+    Call it inside :func:`rda_core.jit.cached_only` (as :func:`warm_all` does)."""
+    vehicle = rda.vehicles.load(name)
     ran = 0
-    for controller in _controllers(vehicle):
+    for controller in [None, *controllers.offered(vehicle)[0]]:
         try:
-            with jit.cached_only():   # a controller's design (an LQR's linearisation) included
-                _run(rda, vehicle, controller)
+            _run(vehicle, controller)
             ran += 1
         except KernelNotCachedError:
             LOG.info("preload: %s %s not compiled yet (its first job compiles it)", name, controller or "open loop")
@@ -67,30 +62,30 @@ def warm_vehicle(name):
     return ran
 
 
-def _run(rda, vehicle, controller):
+def _run(vehicle, controller):
     """One short run of ``vehicle``: open loop (``controller`` None) or under the named controller
-    with its ``default_for`` gains."""
+    with its ``default_for`` gains (its design, e.g. an LQR's linearisation, included)."""
     if controller is None:
         scenario = rda.vehicles.default_scenario(vehicle)
         rda.simulate(vehicle, WARM_T_FINAL, x0=scenario["x0"], inputs=list(scenario["inputs"]))
     else:  # the tuner's path: the run, its metrics, plot columns and CSV
-        from rda_app.components import controllers, tuner_model
         _, result = tuner_model.simulate(vehicle, controllers.start(vehicle, controller), WARM_T_FINAL,
                                          list(WARM_SETPOINT))
         result.to_csv()
 
 
 def warm_all():
-    """Warm every library vehicle's plants (:func:`warm_vehicle`); returns how many plants ran."""
-    import rda_core as rda
+    """Warm every library vehicle's plants (:func:`warm_vehicle`) from the kernel cache, compiling
+    none (:func:`rda_core.jit.cached_only`); returns how many plants ran."""
     total = 0
-    for name in rda.vehicles.available():
-        if name in NOT_WARMED:
-            continue
-        try:
-            total += warm_vehicle(name)
-        except Exception as exc:  # noqa: BLE001 - see warm_vehicle
-            LOG.info("preload: %s not warmed (%s)", name, exc)
+    with jit.cached_only():
+        for name in rda.vehicles.available():
+            if name in NOT_WARMED:
+                continue
+            try:
+                total += warm_vehicle(name)
+            except Exception as exc:  # noqa: BLE001 - see warm_vehicle
+                LOG.info("preload: %s not warmed (%s)", name, exc)
     return total
 
 
