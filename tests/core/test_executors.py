@@ -1,6 +1,8 @@
 """Scale-out: the same seed gives the same Monte Carlo on every executor; stores resume; lost chunks re-run."""
 
 import multiprocessing
+import os
+import signal
 import threading
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
@@ -122,7 +124,9 @@ def test_a_killed_dask_worker_loses_nothing(rov, serial):
         def progress(fraction):
             if not killed:
                 worker = next(iter(cluster.workers.values()))
-                worker.process.process.kill()      # as the OOM killer would
+                # SIGKILL from outside, as the OOM killer sends it (AsyncProcess.kill needs an event loop
+                # in this thread, which an earlier asyncio.run in the same worker process leaves unset)
+                os.kill(worker.process.process.pid, signal.SIGKILL)
                 killed.append(fraction)
         res = robustness.monte_carlo(rov, rda.control.PID.paper(), T_FINAL, N, seed=5, nominal=False,
                                      n_points=61, executor=client, chunk_size=100, progress=progress)
