@@ -275,3 +275,34 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server):
         f"with the jobs median {med(busy_session):.0f} ms"])
     assert gone, f"workers still running after their sessions closed: {job_workers(server.proc.pid)}"
     assert med(busy_live) < 250 and med(busy_session) < 3 * med(idle_session) + 1000
+
+
+def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
+    """What a vehicle switch changes on the Simulate page (the vehicle's description, the default scenario's
+    commands, the figures' data and layout) reaches the browser as one PATCH-DOC message.
+
+    Each message makes BokehJS lay out and paint the page again: sent one by one (12 messages before
+    ``with_document_lock`` held each callback's changes, ``pn.io.hold``), a switch to BlueROV2 Heavy took
+    the browser's main thread 5.8 s instead of 3.0 s on this project's 2-core machine (Chromium's profiler,
+    2026-12-24)."""
+    import rda_core as rda
+    label = f"{rda.vehicles.titles()['bluerov2_heavy']} (bluerov2_heavy)"
+
+    async def scenario():
+        s = await open_session(server.url + "app?page=simulate")
+        try:
+            await s.until(lambda: s.source("rda-results") is not None, "the empty figures", 60)
+            start = len(s.patches)
+            await s.set(s.one(type="CustomSelect", title="Vehicle"), "value", label)
+            await s.until(lambda: any("BlueROV2" in t for t in s.texts()), "the new vehicle's description", 60)
+            return s.patches[start:], s.find(type="ColumnDataSource", name="rda-results")
+        finally:
+            s.close()
+
+    patches, sources = run(scenario())
+    described = [p for p in patches if any(e.get("attr") == "text" and "BlueROV2" in str(e.get("new")) for e in p)]
+    assert len(described) == 1, patches
+    changed = {(e["kind"], e.get("attr")) for e in described[0]}
+    data_changed = any(e["kind"] == "ColumnDataChanged" and e["model"]["id"] in sources for e in described[0])
+    assert data_changed and ("ModelChanged", "children") in changed and ("ModelChanged", "value") in changed, \
+        sorted(changed)

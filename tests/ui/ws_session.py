@@ -58,6 +58,7 @@ class ScriptedSession:
         self._receiver = Receiver(Protocol())
         self.models = {}              # id -> {"name": model type, "attributes": {...}}
         self.errors = []              # ERROR messages of the server
+        self.patches = []             # the events of each PATCH-DOC message received, in order
         self._changed = asyncio.Event()
         self._reader = None
         self.closed = False
@@ -90,7 +91,9 @@ class ScriptedSession:
                 message = await self._message()
                 if message.msgtype == "PATCH-DOC":
                     buffers = {b.id: b.data for b in message.buffers}
-                    for event in message.content.get("events", []):
+                    events = message.content.get("events", [])
+                    self.patches.append(events)
+                    for event in events:
                         self._apply(event, buffers)
                 elif message.msgtype == "ERROR":
                     self.errors.append(message.content.get("text", ""))
