@@ -21,13 +21,6 @@ The app therefore routes every callback that changes the page through
 
 A queued function that fails cannot raise into the caller: its exception
 goes to ``on_error`` (the page shows a message), or is logged.
-
-Either way the function's changes are held (``pn.io.hold``, in order) and sent
-as one PATCH-DOC message when it returns.  Sent one by one, each change makes
-BokehJS lay out and paint the whole page again: a vehicle switch on the
-Simulate page was 12 messages, and the browser's main thread took 5.8 s
-for it instead of 3.0 s on this project's 2-core machine (Chromium's
-profiler, 2026-12-24; tests/ui/test_sessions.py checks the one message).
 """
 
 import asyncio
@@ -99,33 +92,15 @@ def with_document_lock(fn, *args, on_error=None, **kwargs):
     """
     doc = _server_doc()
     if doc is None or lock_held(doc):
-        _held(doc, fn, *args, **kwargs)
+        fn(*args, **kwargs)
         return True
-    call = _guard(functools.partial(_held, doc, fn, *args, **kwargs), on_error)
+    call = _guard(functools.partial(fn, *args, **kwargs), on_error)
 
     def queued():
         with set_curdoc(doc):
             call()
     doc.add_next_tick_callback(queued)
     return False
-
-
-def _held(doc, fn, *args, **kwargs):
-    """``fn(*args, **kwargs)`` with its changes held, so that they reach the browser as one message.
-
-    Only in a session that exists: while it is being created (the page is built) nothing is sent, the
-    browser pulls the whole document once it is made; held changes would be sent after that as well,
-    each applied again on top of the newer document.
-
-    The policy is ``"collect"``: every change is sent, in the order it was made.  Bokeh's ``"combine"``
-    would merge a later change of an attribute into its first one, i.e. move it before the changes made
-    in between: a line added for a column that the source gets only after it (the Pilot page's scope
-    drops its lines, replaces its columns, then adds lines) would be drawn before its column exists.
-    """
-    if doc is None or getattr(doc.session_context, "_session", None) is None:
-        return fn(*args, **kwargs)
-    with pn.io.hold(doc, policy="collect"):
-        return fn(*args, **kwargs)
 
 
 async def run_locked(fn, *args, **kwargs):
@@ -135,7 +110,7 @@ async def run_locked(fn, *args, **kwargs):
     """
     doc = _server_doc()
     if doc is None or lock_held(doc):
-        return _held(doc, fn, *args, **kwargs)
+        return fn(*args, **kwargs)
     loop = asyncio.get_running_loop()
     future = loop.create_future()
 
@@ -144,7 +119,7 @@ async def run_locked(fn, *args, **kwargs):
             return
         with set_curdoc(doc):
             try:
-                result = _held(doc, fn, *args, **kwargs)
+                result = fn(*args, **kwargs)
             except BaseException as exc:  # noqa: BLE001 - handed to the awaiting coroutine
                 future.set_exception(exc)
             else:
@@ -163,6 +138,27 @@ def locked(method):
     def wrapper(self, *args, **kwargs):
         with_document_lock(method, self, *args, on_error=getattr(self, "internal_error", None), **kwargs)
     return wrapper
+
+
+@contextlib.contextmanager
+def batched():
+    """Context manager: the changes made inside reach the browser as one PATCH-DOC message.
+
+    Each message makes BokehJS lay out and paint the whole page again.  A vehicle switch on the
+    Simulate page was 12 messages (the description, the default scenario's commands, the figures'
+    data and layout), and the browser's main thread took 5.8 s for it instead of 3.0 s on this
+    project's 2-core machine (Chromium's profiler, 2026-12-24; tests/ui/test_sessions.py checks the
+    one message).  The changes are held in order (``pn.io.hold``, policy ``"collect"``) and
+    serialised when the block ends, so a model changed inside must stay in the document while it
+    changes.  Only under the lock of a session that exists (a callback of :func:`locked` or
+    :func:`run_locked`); elsewhere, e.g. while the page is built, it does nothing.
+    """
+    doc = _server_doc()
+    if doc is None or getattr(doc.session_context, "_session", None) is None or not lock_held(doc):
+        yield
+        return
+    with pn.io.hold(doc, policy="collect"):
+        yield
 
 
 def frozen_models():

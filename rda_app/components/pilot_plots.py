@@ -76,12 +76,6 @@ class PilotPlots:
         self.scope_fig = figure(title="Output scope", height=300, sizing_mode="stretch_width",
                                 x_axis_label="t [s]", tools=TOOLS)
         anchor_ranges(self.scope_fig)
-        # the figure refers to the scope's source itself (``tags``), so the source stays in the document
-        # while its lines are replaced and the change of its columns is sent: with no line reading it,
-        # it would be out of the document and the change lost (with_document_lock holds a callback's
-        # changes until it returns, so the browser would get the new lines but not their columns)
-        self.scope = ColumnDataSource({"t": []}, name="rda-pilot-scope")
-        self.scope_fig.tags = [self.scope]
         self.set_signals(signals)
 
     def set_signals(self, signals):
@@ -89,6 +83,8 @@ class PilotPlots:
         self.units = dict(signals)
         self.history = deque(maxlen=ROLLOVER)      # (t, {name: value}) of the last samples, every signal
         self.shown = []
+        if getattr(self, "scope", None) is None:
+            self.scope = ColumnDataSource({"t": []}, name="rda-pilot-scope")
         self._drop_lines()                         # no line may look for a column that is gone
         self.scope.data = {"t": []}
 

@@ -20,7 +20,7 @@ from rda_app import jobs
 from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.components.upload import MAX_UPLOAD_BYTES, TextFileInput, human_size
-from rda_app.document import locked, run_locked
+from rda_app.document import batched, locked, run_locked
 from rda_app.runner import VehicleSource
 
 UPLOAD_KEY = "__upload__"
@@ -216,11 +216,12 @@ class VehiclePicker(pn.viewable.Viewer):
         self._switch(name, VehicleSource(name), vehicle)
 
     def _switch(self, key, source, vehicle):
-        """Use ``vehicle`` (the pages watching :attr:`vehicle` redraw for it)."""
-        self.key = key
-        self.source = source
-        self.vehicle = vehicle
-        self.info.object = describe_vehicle(vehicle)
+        """Use ``vehicle`` (the pages watching :attr:`vehicle` redraw for it, in the same message)."""
+        with batched():
+            self.key = key
+            self.source = source
+            self.vehicle = vehicle
+            self.info.object = describe_vehicle(vehicle)
 
     def _error(self, message):
         self.alert.show(message, "danger")

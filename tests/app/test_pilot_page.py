@@ -66,20 +66,6 @@ def test_scope_draws_the_chosen_signals_in_display_units(page):
     assert len(page.plots.scope.data["r"]) == 20
 
 
-def test_the_scopes_new_columns_are_sent_while_its_lines_are_replaced(page):
-    """The scope's source stays in the document while a new choice replaces every line, so the change of its
-    columns is an event of the document (a source no line reads is out of it: its changes are never sent, and
-    the app holds a callback's changes until it returns, so the browser would get lines without columns)."""
-    from bokeh.document import Document
-    doc = Document()
-    doc.add_root(page.plots.scope_fig)
-    events = []
-    doc.on_change(events.append)
-    page.scope_choice.value = ["r"]
-    assert any(getattr(e, "model", None) is page.plots.scope and getattr(e, "attr", None) == "data" for e in events)
-    assert doc.get_model_by_id(page.plots.scope.id) is page.plots.scope
-
-
 def test_assists_real_time_and_reset(page):
     page.station.value = False
     assert not page.sim.assists.station_keeping

@@ -281,9 +281,9 @@ def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
     """What a vehicle switch changes on the Simulate page (the vehicle's description, the default scenario's
     commands, the figures' data and layout) reaches the browser as one PATCH-DOC message.
 
-    Each message makes BokehJS lay out and paint the page again: sent one by one (12 messages before
-    ``with_document_lock`` held each callback's changes, ``pn.io.hold``), a switch to BlueROV2 Heavy took
-    the browser's main thread 5.8 s instead of 3.0 s on this project's 2-core machine (Chromium's profiler,
+    Each message makes BokehJS lay out and paint the page again: sent one by one (12 messages before the
+    vehicle picker batched its switch, ``rda_app.document.batched``), a switch to BlueROV2 Heavy took the
+    browser's main thread 5.8 s instead of 3.0 s on this project's 2-core machine (Chromium's profiler,
     2026-12-24)."""
     import rda_core as rda
     label = f"{rda.vehicles.titles()['bluerov2_heavy']} (bluerov2_heavy)"
