@@ -47,6 +47,11 @@ def describe_vehicle(vehicle):
     return "".join(parts)
 
 
+def library_label(name, titles=None):
+    """The label the picker offers library vehicle ``name`` under: ``"<title> (<name>)"``."""
+    return f"{(titles or rda.vehicles.titles())[name]} ({name})"
+
+
 class VehiclePicker(pn.viewable.Viewer):
     """Select a library vehicle or upload one; errors are shown beside the upload.
 
@@ -74,7 +79,7 @@ class VehiclePicker(pn.viewable.Viewer):
         if self.key not in names and names:
             self.key = names[0]
         titles = rda.vehicles.titles()
-        self.select = pn.widgets.Select(label="Vehicle", options={f"{titles[n]} ({n})": n for n in names},
+        self.select = pn.widgets.Select(label="Vehicle", options={library_label(n, titles): n for n in names},
                                         value=self.key, sizing_mode="stretch_width")
         self.upload = TextFileInput(label=f"Upload a vehicle file (TOML, at most {human_size(MAX_UPLOAD_BYTES)})",
                                     accept=".toml", max_bytes=MAX_UPLOAD_BYTES, sizing_mode="stretch_width",

@@ -16,13 +16,14 @@ from screenshots import at_widths
 from waiting import EVENT_TIMEOUT_MS
 
 import rda_core as rda
+from rda_app.components.vehicle_picker import library_label
 
 pytestmark = pytest.mark.browser
 
 PAYLOAD = "<img src=x onerror=\"top['__pwned']=1;alert(1)\">"
 THRUSTERS = [PAYLOAD, "}<img/src=x/onerror=alert(2)>{", "<svg/onload=alert(3)>", "@{t}$x"]
 FILE_NAME_PAYLOAD = "<img src=x onerror=alert(1)>"
-LIBRARY = {n: f"{t} ({n})" for n, t in rda.vehicles.titles().items()}
+LIBRARY = {n: library_label(n) for n in rda.vehicles.available()}
 
 
 def _q(s):

@@ -285,8 +285,8 @@ def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
     vehicle picker batched its switch, ``rda_app.document.batched``), a switch to BlueROV2 Heavy took the
     browser's main thread 5.8 s instead of 3.0 s on this project's 2-core machine (Chromium's profiler,
     2026-12-24)."""
-    import rda_core as rda
-    label = f"{rda.vehicles.titles()['bluerov2_heavy']} (bluerov2_heavy)"
+    from rda_app.components.vehicle_picker import library_label
+    label = library_label("bluerov2_heavy")
 
     async def scenario():
         s = await open_session(server.url + "app?page=simulate")

@@ -8,6 +8,7 @@ from test_browser import click, wait_run
 from waiting import EVENT_TIMEOUT_MS, settle
 
 import rda_core as rda
+from rda_app.components.vehicle_picker import library_label
 
 pytestmark = pytest.mark.browser
 
@@ -15,7 +16,7 @@ TITLES = rda.vehicles.titles()
 
 
 def choose_vehicle(page, name):
-    page.get_by_label("Vehicle", exact=True).select_option(label=f"{TITLES[name]} ({name})")
+    page.get_by_label("Vehicle", exact=True).select_option(label=library_label(name))
 
 
 def test_every_vehicle_runs_60_s_on_simulate(open_app):
