@@ -24,13 +24,17 @@ from ws_session import open_session, run
 PAGES = [p.slug for p in __import__("rda_app.pages", fromlist=["PAGES"]).PAGES
          if (REPO / (p.target.split(":")[0].replace(".", "/") + ".py")).exists()]
 #: rounds of every page (the issue asks for 30: RDA_TEST_ROUNDS=30; CI runs 4 to keep its time).  With 11
-#: pages, 4 rounds are 44 sessions: a general leak of more than 0.35 MB per session exceeds the slack below.
+#: pages, 4 rounds are 44 sessions: a general leak of more than 0.45 MB per session exceeds the slack below.
 #: One kept page is below it (measured: every Tuner page kept, +7.1 MB against +3.5 MB without the leak);
 #: test_closed_sessions_free_their_pages_and_shell catches that by weak references.
 ROUNDS = int(os.environ.get("RDA_TEST_ROUNDS", "4"))
 #: closed sessions are discarded this long [ms] after their websocket closed (checked every 500 ms)
 LIFETIME_MS = 1500
-MEMORY_SLACK_MB = 15.0
+#: the bound of issue 13 ("within 20 MB of its baseline").  RSS is a coarse measure: over 15 runs of this
+#: test (2026-12-23/24) the growth after 44 sessions ranged from +0.5 to +16.4 MB, while in a run under
+#: tracemalloc the server's Python heap grew by 0.4 MB over the same sessions: the rest is memory the
+#: allocator keeps for reuse (glibc's malloc_trim returned none of it).  A 15 MB bound failed a CI run so.
+MEMORY_SLACK_MB = 20.0
 #: the server's job pool (RDA_MAX_WORKERS; the image's default is the CPU count): one, so that the long jobs
 #: below hold one core, not every core of the machine the other tests share
 SERVER_MAX_WORKERS = 1
