@@ -26,7 +26,7 @@ from rda_app.components.plots import ResultPlots
 from rda_app.components.solver import SolverSettings
 from rda_app.components.text import Message, esc
 from rda_app.components.vehicle_picker import VehiclePicker
-from rda_app.document import locked, run_locked, with_document_lock
+from rda_app.document import batched, locked, run_locked, with_document_lock
 from rda_app.results import plant_units, plot_groups
 from rda_app.runner import SimulationSpec, run_simulation
 from rda_app.signals import CommandSpec
@@ -205,16 +205,18 @@ class SimulatePage(pn.viewable.Viewer):
         self.download.disabled = False
 
     def _show_result(self, result):
-        self.alert.clear()
-        self.result = result
-        self.plots.show(result.data, result.units, result.groups)
-        self.runs += 1
-        s = result.summary
-        self.status.object = (f'<span class="rda-run-summary" data-runs="{self.runs}">Run {self.runs}: '
-                              f'{esc(s["vehicle"])}, {s["samples"]} samples to t = {s["t_end"]:g} s, {s["method"]}, '
-                              f'{s["nfev"]} evaluations, {s["wall_time"] * 1e3:.0f} ms.</span>')
-        self.csv = None
-        self.download.disabled = True  # until the CSV of this run arrives
+        """The figures' data, the summary and the download's state: one message to the browser (batched)."""
+        with batched():
+            self.alert.clear()
+            self.result = result
+            self.plots.show(result.data, result.units, result.groups)
+            self.runs += 1
+            s = result.summary
+            self.status.object = (f'<span class="rda-run-summary" data-runs="{self.runs}">Run {self.runs}: '
+                                  f'{esc(s["vehicle"])}, {s["samples"]} samples to t = {s["t_end"]:g} s, '
+                                  f'{s["method"]}, {s["nfev"]} evaluations, {s["wall_time"] * 1e3:.0f} ms.</span>')
+            self.csv = None
+            self.download.disabled = True  # until the CSV of this run arrives
 
     @locked
     def _on_vehicle(self, event):
@@ -267,13 +269,14 @@ class SimulatePage(pn.viewable.Viewer):
             with_document_lock(setattr, self.progress, "value", percent, on_error=self.internal_error)
 
     def _set_running(self, running):
-        self.running = running
-        self.run_button.disabled = running
-        self.cancel_button.disabled = not running
-        if running:
-            self._percent = 0
-            self.progress.value = 0
-            self.status.object = '<span class="rda-status">Running...</span>'
+        with batched():
+            self.running = running
+            self.run_button.disabled = running
+            self.cancel_button.disabled = not running
+            if running:
+                self._percent = 0
+                self.progress.value = 0
+                self.status.object = '<span class="rda-status">Running...</span>'
 
     def _fail(self, message, alert_type="danger"):
         self.alert.show(message, alert_type)

@@ -310,3 +310,26 @@ def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
     data_changed = any(e["kind"] == "ColumnDataChanged" and e["model"]["id"] in sources for e in described[0])
     assert data_changed and ("ModelChanged", "children") in changed and ("ModelChanged", "value") in changed, \
         sorted(changed)
+
+
+def test_a_runs_result_reaches_the_page_in_one_message(server):
+    """A Run's result on the Simulate page (the figures' data and the run summary) reaches the browser as one
+    PATCH-DOC message, like a vehicle switch (above): each message is a layout and paint of the whole page in
+    the browser.  Without ``batched`` in ``SimulatePage._show_result`` the summary came in a message of its own."""
+    async def scenario():
+        s = await open_session(server.url + "app?page=simulate")
+        try:
+            await s.until(lambda: s.source("rda-results") is not None, "the empty figures", 60)
+            start = len(s.patches)
+            await s.click(s.one(type="Button", label="Run"))
+            await s.until(lambda: any("Run 1:" in t for t in s.texts()), "the run summary", 120)
+            return s.patches[start:], s.find(type="ColumnDataSource", name="rda-results")
+        finally:
+            s.close()
+
+    patches, sources = run(scenario())
+    summary = [p for p in patches if any(e.get("attr") == "text" and "Run 1:" in str(e.get("new")) for e in p)]
+    assert len(summary) == 1, patches
+    data_changed = any(e["model"]["id"] in sources and (e["kind"] == "ColumnDataChanged" or e.get("attr") == "data")
+                       for e in summary[0] if "model" in e)
+    assert data_changed, sorted({(e["kind"], e.get("attr")) for e in summary[0]})
