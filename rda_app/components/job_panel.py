@@ -29,7 +29,7 @@ import rda_core as rda
 from rda_app import jobs
 from rda_app.components.errors import describe
 from rda_app.components.text import Message, esc
-from rda_app.document import run_locked, with_document_lock
+from rda_app.document import batched, run_locked, with_document_lock
 
 
 class JobPanel(pn.viewable.Viewer):
@@ -81,14 +81,16 @@ class JobPanel(pn.viewable.Viewer):
         self.status.object = self._status_html(state, text, position)
 
     def _set_running(self, running):
-        self.running = running
-        self.button.disabled = running
-        self.cancel_button.disabled = not running
-        self.progress.visible = running
-        if running:
-            self._percent = 0
-            self.progress.value = 0
-            self.message.clear()
+        """The parts' running or idle state: one message to the browser (``batched``), not one per part."""
+        with batched():
+            self.running = running
+            self.button.disabled = running
+            self.cancel_button.disabled = not running
+            self.progress.visible = running
+            if running:
+                self._percent = 0
+                self.progress.value = 0
+                self.message.clear()
 
     def _on_queue(self, position):
         if position > 0:
@@ -150,15 +152,16 @@ class JobPanel(pn.viewable.Viewer):
         return parts
 
     def _finish(self, outcome, seconds, done):
-        self._set_running(False)
-        if outcome is None:
-            self.progress.value = 100
-            self.set_status("done", done or f"Done in {seconds:.1f} s.")
-            return
-        state, text, kind = outcome
-        self.set_status(state, "Cancelled; the previous results are kept." if state == "cancelled"
-                        else "Failed; the previous results are kept.")
-        self.message.show(text, kind)
+        with batched():
+            self._set_running(False)
+            if outcome is None:
+                self.progress.value = 100
+                self.set_status("done", done or f"Done in {seconds:.1f} s.")
+                return
+            state, text, kind = outcome
+            self.set_status(state, "Cancelled; the previous results are kept." if state == "cancelled"
+                            else "Failed; the previous results are kept.")
+            self.message.show(text, kind)
 
     def cancel(self):
         """Ask the job (queued or running) to stop."""

@@ -333,3 +333,29 @@ def test_a_runs_result_reaches_the_page_in_one_message(server):
     data_changed = any(e["model"]["id"] in sources and (e["kind"] == "ColumnDataChanged" or e.get("attr") == "data")
                        for e in summary[0] if "model" in e)
     assert data_changed, sorted({(e["kind"], e.get("attr")) for e in summary[0]})
+
+
+def test_a_jobs_start_and_end_reach_the_page_in_one_message_each(server):
+    """The job UI (``JobPanel``, here the Analysis page's): its button, Cancel and progress bar change state in one
+    message when the job starts and in one when it ends (the status line with them), not one message each."""
+    async def scenario():
+        s = await open_session(server.url + "app?page=analysis")
+        try:
+            button = s.one(type="Button", label="Analyse")
+            cancel = s.inside("rda-analysis-cancel", "Button")
+            progress = s.inside("rda-analysis-progress", "Progress")
+            start = len(s.patches)
+            await s.click(button)
+            await s.until(lambda: any('done' in t and "rda-analysis-status" in t for t in s.texts()), "the end", 120)
+            return s.patches[start:], button, cancel, progress
+        finally:
+            s.close()
+
+    patches, button, cancel, progress = run(scenario())
+
+    states = {(button, "disabled"), *((c, "disabled") for c in cancel), *((p, "visible") for p in progress)}
+
+    def state_changes(patch):
+        return {(e["model"]["id"], e["attr"]) for e in patch if e["kind"] == "ModelChanged"} & states
+    changed = [state_changes(p) for p in patches if state_changes(p)]
+    assert len(states) == 3 and changed == [states, states], changed
