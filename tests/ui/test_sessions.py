@@ -281,6 +281,22 @@ def test_long_jobs_bounded_responsive_and_cancelled_with_their_sessions(server):
     assert med(busy_live) < 250 and med(busy_session) < 3 * med(idle_session) + 1000
 
 
+def _simulate_patches(server, act, done, what, timeout):
+    """The PATCH-DOC messages (lists of events) a scripted Simulate session receives from ``act(session)`` (a
+    coroutine) until ``done(session)``, and the ids of its "rda-results" sources."""
+    async def scenario():
+        s = await open_session(server.url + "app?page=simulate")
+        try:
+            await s.until(lambda: s.source("rda-results") is not None, "the empty figures", 60)
+            start = len(s.patches)
+            await act(s)
+            await s.until(lambda: done(s), what, timeout)
+            return s.patches[start:], s.find(type="ColumnDataSource", name="rda-results")
+        finally:
+            s.close()
+    return run(scenario())
+
+
 def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
     """What a vehicle switch changes on the Simulate page (the vehicle's description, the default scenario's
     commands, the figures' data and layout) reaches the browser as one PATCH-DOC message.
@@ -292,18 +308,9 @@ def test_a_vehicle_switch_reaches_the_page_in_one_message(server):
     from rda_app.components.vehicle_picker import library_label
     label = library_label("bluerov2_heavy")
 
-    async def scenario():
-        s = await open_session(server.url + "app?page=simulate")
-        try:
-            await s.until(lambda: s.source("rda-results") is not None, "the empty figures", 60)
-            start = len(s.patches)
-            await s.set(s.one(type="CustomSelect", title="Vehicle"), "value", label)
-            await s.until(lambda: any("BlueROV2" in t for t in s.texts()), "the new vehicle's description", 60)
-            return s.patches[start:], s.find(type="ColumnDataSource", name="rda-results")
-        finally:
-            s.close()
-
-    patches, sources = run(scenario())
+    patches, sources = _simulate_patches(
+        server, lambda s: s.set(s.one(type="CustomSelect", title="Vehicle"), "value", label),
+        lambda s: any("BlueROV2" in t for t in s.texts()), "the new vehicle's description", 60)
     described = [p for p in patches if any(e.get("attr") == "text" and "BlueROV2" in str(e.get("new")) for e in p)]
     assert len(described) == 1, patches
     changed = {(e["kind"], e.get("attr")) for e in described[0]}
@@ -316,18 +323,8 @@ def test_a_runs_result_reaches_the_page_in_one_message(server):
     """A Run's result on the Simulate page (the figures' data and the run summary) reaches the browser as one
     PATCH-DOC message, like a vehicle switch (above): each message is a layout and paint of the whole page in
     the browser.  Without ``batched`` in ``SimulatePage._show_result`` the summary came in a message of its own."""
-    async def scenario():
-        s = await open_session(server.url + "app?page=simulate")
-        try:
-            await s.until(lambda: s.source("rda-results") is not None, "the empty figures", 60)
-            start = len(s.patches)
-            await s.click(s.one(type="Button", label="Run"))
-            await s.until(lambda: any("Run 1:" in t for t in s.texts()), "the run summary", 120)
-            return s.patches[start:], s.find(type="ColumnDataSource", name="rda-results")
-        finally:
-            s.close()
-
-    patches, sources = run(scenario())
+    patches, sources = _simulate_patches(server, lambda s: s.click(s.one(type="Button", label="Run")),
+                                         lambda s: any("Run 1:" in t for t in s.texts()), "the run summary", 120)
     summary = [p for p in patches if any(e.get("attr") == "text" and "Run 1:" in str(e.get("new")) for e in p)]
     assert len(summary) == 1, patches
     data_changed = any(e["model"]["id"] in sources and (e["kind"] == "ColumnDataChanged" or e.get("attr") == "data")
