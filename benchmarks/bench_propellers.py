@@ -37,8 +37,9 @@ def page_latency(repeat):
 
     A constant of the edited model (axial_flow's J) changes each round, open loop and
     under the combined controller: the response plots (``_args``, ``tm.response_data``,
-    ``_show``), then the steady-thrust curves, then the tracking table (8 runs, only when
-    the tracked model or its settings changed, as here).  Best of ``repeat``, wall and CPU.
+    ``_show``: every change), then the steady-thrust curves (when their tab is shown), then
+    the tracking table (8 runs, when its tab is shown and the tracked model or its settings
+    changed, as here).  Best of ``repeat``, wall and CPU.
     """
     from rda_app.components import thrusters_model as tm
     from rda_app.pages.thrusters import ThrustersPage
@@ -53,10 +54,10 @@ def page_latency(repeat):
             spec, ths, drives, _ = page._args()
             page._show(tm.response_data(ths, spec, drives), list(ths), spec)
             marks.append((time.perf_counter(), time.process_time()))
-            page._show_steady(tm.steady_curves(ths, page._steady_fraction(spec), spec.u_a))
+            page._show_steady(None, tm.steady_curves(ths, page._steady_fraction(spec), spec.u_a))
             marks.append((time.perf_counter(), time.process_time()))
-            key, th, tspec = page._tracking_job()
-            page._show_tracking(key, tspec, tm.tracking(th, tspec))
+            th, tspec = page.tracking_spec()
+            page._show_tracking(None, tspec, tm.tracking(th, tspec))
             marks.append((time.perf_counter(), time.process_time()))
             for stage, j in (("response plots shown", 1), ("+ steady-thrust curves", 2),
                              ("+ tracking table", 3)):

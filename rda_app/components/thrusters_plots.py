@@ -16,7 +16,7 @@ from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
 from rda_app.components import thrusters_model as tm
-from rda_app.components.plots import renamed_source
+from rda_app.components.plots import anchor_ranges, renamed_source
 from rda_app.document import with_document_lock
 
 RESPONSE = "rda-thrusters-response"
@@ -107,7 +107,8 @@ class ThrusterPlots(pn.viewable.Viewer):
             is_.append((name, [rf, rr]))
         _legend_above(fc, ic)
         _legend_above(fs, is_)
-        return [fc, fs]
+        # their sources are empty until the tab is shown (the page computes them then)
+        return [anchor_ranges(fc), anchor_ranges(fs)]
 
     # ------------------------------------------------------------------ data
     def show_response(self, data, models, response_models, controlled=False):

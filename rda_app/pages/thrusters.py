@@ -14,10 +14,16 @@ and RMS thrust error of the returned arrays).  Every number comes from ``rda_cor
 :mod:`rda_app.components.thrusters_model`; a rejected constant is shown with
 the core's reason (its limit) and nothing is run until it is fixed.
 
-In a server the work runs in a thread, the latest settings win: the
-response first (a few ms per model), then the steady-thrust curves (about
-0.4 s for five models), then the tracking table (8 runs, only when its
-settings or the model changed).
+Only the tab on screen is computed and drawn (dynamic tabs): the response for
+every change, the steady-thrust curves and the tracking table when their tab is
+shown and their settings differ from the ones they were drawn for.  So opening
+the page and each edit wait for the response alone.  Measured 2026-12-24 on this
+project's 2-core machine: building the page took 0.41 - 0.54 s of CPU, against
+0.86 - 1.0 s when every tab was computed; after an edit (``python
+benchmarks/bench_propellers.py --page``) the response takes 32 ms of CPU, the
+steady curves 95 ms more and the tracking table 290 ms more.
+
+In a server the work runs in a thread, the latest settings win.
 """
 
 import asyncio
@@ -33,7 +39,7 @@ from rda_app.components import thrusters_model as tm
 from rda_app.components.errors import USER_ERRORS, InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.components.thrusters_plots import ThrusterPlots
-from rda_app.document import with_document_lock
+from rda_app.document import run_locked, with_document_lock
 
 INVALID_CSS = (":host(.rda-invalid) input { border-color: #dc3545 !important; background: #fff5f5; } "
                ":host(.rda-invalid) label { color: #b02a37; }")
@@ -43,6 +49,8 @@ TABLE_CSS = (".rda-table { border-collapse: collapse; font-size: 0.8rem; margin-
              ".rda-table th, .rda-table td { padding: 2px 8px; border-bottom: 1px solid #e3e8ee; text-align: right; } "
              ".rda-table th:first-child, .rda-table td:first-child { text-align: left; }")
 DEFAULT_MODELS = ("axial_flow", "ambient_flow", "shaft", "advance_ratio", "motor_lag")
+#: the tabs, in their order (``ThrustersPage.tabs.active``)
+RESPONSE_TAB, STEADY_TAB, TRACKING_TAB = 0, 1, 2
 
 
 def _in_server():
@@ -78,6 +86,8 @@ class ThrustersPage(pn.viewable.Viewer):
         self._bases = {}
         self.edits = {}              # model -> {parameter: value} of the current parameter set
         self.steady = None
+        self._steady_key = None      # the settings of the steady curves shown (None: none yet, or new figures)
+        self._tab_only = False       # the pending update is for a newly shown tab: the response is current
         self.parameter_set = pn.widgets.Select(label="Parameter set",
             options={v: k for k, v in tm.PARAMETER_SETS.items()}, value="rrc_rov2",
             sizing_mode="stretch_width", css_classes=["rda-thr-set"])
@@ -158,14 +168,11 @@ class ThrustersPage(pn.viewable.Viewer):
                        sizing_mode="stretch_width"),
             self.track_alert, self.track_table, sizing_mode="stretch_width")
         self.tabs = pn.Tabs(("Response", self.plots.response_pane), ("Steady thrust", self.plots.steady_pane),
-                            ("Thrust tracking", tracking), dynamic=False, sizing_mode="stretch_width")
+                            ("Thrust tracking", tracking), dynamic=True, sizing_mode="stretch_width")
+        self.tabs.param.watch(lambda e: self.request_update(tab_only=True), "active")
         self.set_parameter_set("rrc_rov2", run=False)
         self._hold = False
-        # the figures get their data before the page is shown; the tracking table (8 runs, an HTML table on
-        # a hidden tab) follows in a thread in a server, so opening the page does not wait for it
-        self.update(tracking=not _in_server())
-        if _in_server():
-            pn.state.execute(self._update_tracking)
+        self.update()            # the response figures get their data before the page is shown
 
     # ------------------------------------------------------------------ models and parameters
     def base(self, name):
@@ -403,8 +410,9 @@ class ThrustersPage(pn.viewable.Viewer):
         spec = self.spec(thrust_range)
         return spec, ths, drives, problems
 
-    def update(self, tracking=True):
-        """Recompute now (outside a server, or called by the update loop's stages); ``tracking``: the table too."""
+    def update(self, tab_only=False):
+        """Recompute now (outside a server): the response (unless ``tab_only``: the tab shown changed), then
+        what the tab shown needs."""
         try:
             spec, ths, drives, problems = self._args()
         except Exception as exc:  # noqa: BLE001
@@ -413,19 +421,22 @@ class ThrustersPage(pn.viewable.Viewer):
         if problems:
             self._refuse(problems)
             return
-        try:
-            data = tm.response_data(ths, spec, drives)
-        except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Response", exc))
-            return
-        self._show(data, list(ths), spec)
-        try:
-            steady = tm.steady_curves(ths, self._steady_fraction(spec), spec.u_a)
-        except Exception as exc:  # noqa: BLE001
-            self._fail(describe("Steady thrust", exc))
-            return
-        self._show_steady(steady)
-        job = self._tracking_job() if tracking else None
+        if not tab_only:
+            try:
+                data = tm.response_data(ths, spec, drives)
+            except Exception as exc:  # noqa: BLE001
+                self._fail(describe("Response", exc))
+                return
+            self._show(data, list(ths), spec)
+        key = self._steady_job(ths, spec)
+        if key is not None:
+            try:
+                steady = tm.steady_curves(ths, self._steady_fraction(spec), spec.u_a)
+            except Exception as exc:  # noqa: BLE001
+                self._fail(describe("Steady thrust", exc))
+                return
+            self._show_steady(key, steady)
+        job = self._tracking_job()
         if job is not None:
             key, th, tspec = job
             try:
@@ -435,13 +446,16 @@ class ThrustersPage(pn.viewable.Viewer):
                 return
             self._show_tracking(key, tspec, rows)
 
-    def request_update(self):
-        """Recompute after a change: in a server in a thread, the latest settings win."""
+    def request_update(self, tab_only=False):
+        """Recompute after a change (``tab_only``: another tab was shown): in a server in a thread, the
+        latest settings win."""
         if self._hold:
             return
         if not _in_server():
-            self.update()
+            self.update(tab_only)
             return
+        # a tab shown while a change waits keeps the change's full update
+        self._tab_only = tab_only and (self._tab_only if self._pending else True)
         self._pending = True
         if not self._loop_running:
             self._loop_running = True
@@ -451,6 +465,7 @@ class ThrustersPage(pn.viewable.Viewer):
         try:
             while self._pending:
                 self._pending = False
+                tab_only, self._tab_only = self._tab_only, False
                 try:
                     spec, ths, drives, problems = self._args()
                 except Exception as exc:  # noqa: BLE001
@@ -459,29 +474,32 @@ class ThrustersPage(pn.viewable.Viewer):
                 if problems:
                     with_document_lock(self._refuse, problems)
                     continue
-                try:
-                    data = await asyncio.to_thread(tm.response_data, ths, spec, drives)
-                except Exception as exc:  # noqa: BLE001
-                    with_document_lock(self._fail, describe("Response", exc))
-                    continue
-                with_document_lock(self._show, data, list(ths), spec)
-                if self._pending:
-                    continue
-                try:
-                    steady = await asyncio.to_thread(tm.steady_curves, ths, self._steady_fraction(spec), spec.u_a)
-                except Exception as exc:  # noqa: BLE001
-                    with_document_lock(self._fail, describe("Steady thrust", exc))
-                    continue
-                if self._pending:
-                    continue
-                with_document_lock(self._show_steady, steady)
+                if not tab_only:
+                    try:
+                        data = await asyncio.to_thread(tm.response_data, ths, spec, drives)
+                    except Exception as exc:  # noqa: BLE001
+                        with_document_lock(self._fail, describe("Response", exc))
+                        continue
+                    await run_locked(self._show, data, list(ths), spec)
+                    if self._pending:
+                        continue
+                key = self._steady_job(ths, spec)
+                if key is not None:
+                    try:
+                        steady = await asyncio.to_thread(tm.steady_curves, ths, self._steady_fraction(spec),
+                                                         spec.u_a)
+                    except Exception as exc:  # noqa: BLE001
+                        with_document_lock(self._fail, describe("Steady thrust", exc))
+                        continue
+                    if self._pending:
+                        continue
+                    with_document_lock(self._show_steady, key, steady)
                 await self._update_tracking()
         finally:
             self._loop_running = False
 
     async def _update_tracking(self):
-        """The tracking table of the current settings, in a thread (the opening table, see ``__init__``, and
-        after each change's steady curves)."""
+        """The tracking table of the current settings, in a thread (when its tab is shown)."""
         job = self._tracking_job()
         if job is None:
             return
@@ -509,9 +527,21 @@ class ThrustersPage(pn.viewable.Viewer):
         """The command fraction of the steady curves (open loop: the level; with a controller: 80 %)."""
         return spec.fraction
 
+    def _steady_job(self, ths, spec):
+        """The key of the steady curves to compute: when their tab is shown and the curves shown are not of
+        these models, constants, command fraction and advance speed; else None."""
+        if self.tabs.active != STEADY_TAB:
+            return None
+        key = (self.parameter_set.value, tuple((name, tuple(sorted(self.edits.get(name, {}).items())))
+                                               for name in ths), self._steady_fraction(spec), spec.u_a)
+        return None if key == self._steady_key else key
+
     # ------------------------------------------------------------------ thrust tracking
     def _tracking_job(self):
-        """``(key, th, spec)`` when the tracking settings or model changed since the last table, else None."""
+        """``(key, th, spec)`` when the tracking tab is shown and its settings or model changed since the last
+        table, else None."""
+        if self.tabs.active != TRACKING_TAB:
+            return None
         try:
             th, tspec = self.tracking_spec()
         except Exception as exc:  # noqa: BLE001
@@ -572,6 +602,8 @@ class ThrustersPage(pn.viewable.Viewer):
 
     def _show(self, data, names, spec=None):
         spec = spec or self.spec()
+        if list(names) != list(getattr(self, "shown_models", ())):
+            self._steady_key = None      # other models: new, empty steady figures (ThrusterPlots)
         self.data = data
         self.shown_spec = spec
         self.shown_models = names
@@ -598,7 +630,8 @@ class ThrustersPage(pn.viewable.Viewer):
         else:
             self.drive_note.clear()
 
-    def _show_steady(self, steady):
+    def _show_steady(self, key, steady):
+        self._steady_key = key
         self.steady = steady
         self.plots.show_steady(*steady)
 

@@ -7,7 +7,7 @@ import pytest
 
 import rda_core as rda
 from rda_app.components import thrusters_model as tm
-from rda_app.pages.thrusters import ThrustersPage
+from rda_app.pages.thrusters import RESPONSE_TAB, STEADY_TAB, TRACKING_TAB, ThrustersPage
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +34,7 @@ def test_step_response_is_the_cores(page):
 
 
 def test_steady_curves_are_the_cores(page):
+    page.tabs.active = STEADY_TAB           # computed when its tab is shown
     by_command, by_speed = page.steady
     th = core("ambient_flow")
     lo, hi = th.input_limits[0]
@@ -170,8 +171,33 @@ def test_ramp_and_sine_are_the_cores_and_bad_values_are_refused_by_name():
     assert "Sine frequency" in page.alert.text and "20 Hz" in page.alert.text
 
 
+def test_hidden_tabs_are_computed_when_shown_for_the_settings_on_screen():
+    """Opening the page runs the response only; a tab shown runs its own numbers, once per settings."""
+    page = ThrustersPage()
+    assert page.runs == 1 and page.steady is None and page.tracking is None
+    page.tabs.active = STEADY_TAB
+    first = page.steady
+    assert first is not None and page.tracking is None
+    page.tabs.active = RESPONSE_TAB
+    page.tabs.active = STEADY_TAB
+    assert page.steady is first and page.runs == 1         # same settings: neither recomputed
+    # other models and back while the tab is hidden: new, empty steady figures each time, so the curves
+    # are computed again when the tab is shown (the same settings as before, on new figures)
+    page.tabs.active = RESPONSE_TAB
+    chosen = list(page.model_choice.value)
+    page.model_choice.value = ["shaft"]
+    page.model_choice.value = chosen
+    assert page.steady is first and page.runs == 3 and page.plots.steady_command.data["frac"] == []
+    page.tabs.active = STEADY_TAB
+    assert page.steady is not first and page.runs == 3
+    np.testing.assert_array_equal(page.plots.steady_command.data["shaft__T"], page.steady[0]["shaft__T"])
+    page.tabs.active = TRACKING_TAB
+    assert page.tracking is not None
+
+
 def test_thrust_tracking_table_is_the_cores():
     page = ThrustersPage()
+    page.tabs.active = TRACKING_TAB          # computed when its tab is shown
     rows = page.tracking["rows"]
     th = core("axial_flow")
     got = {(r["mode"], r["u_a"]): r for r in rows}
