@@ -32,6 +32,29 @@ from rda_app.components.text import Message, esc
 from rda_app.document import batched, run_locked, with_document_lock
 
 
+def progress_updater(progress, on_error=None):
+    """``on_progress(fraction)`` for one job: ``progress`` shows the whole percent, set under the document
+    lock only when it changes (one message per percent, not one per report of the worker)."""
+    last = -1
+
+    def on_progress(fraction):
+        nonlocal last
+        percent = int(round(100 * fraction))
+        if percent != last:
+            last = percent
+            with_document_lock(setattr, progress, "value", percent, on_error=on_error)
+    return on_progress
+
+
+def set_job_controls(running, button, cancel_button, progress):
+    """A job's controls running or idle: the button disabled and Cancel enabled while it runs, the
+    progress bar from 0 when it starts (the pages that lay these parts out themselves use it too)."""
+    button.disabled = running
+    cancel_button.disabled = not running
+    if running:
+        progress.value = 0
+
+
 class JobPanel(pn.viewable.Viewer):
     """Button, Cancel, progress bar, status line and message of one kind of job.
 
@@ -58,7 +81,6 @@ class JobPanel(pn.viewable.Viewer):
         self.prefix = prefix
         self.what = what or label
         self.job = None
-        self._percent = -1
         self.button = pn.widgets.Button(label=label, color="primary",
                                         css_classes=[f"{prefix}-run", *button_css])
         self.cancel_button = pn.widgets.Button(label="Cancel", color="warning", disabled=True,
@@ -84,12 +106,9 @@ class JobPanel(pn.viewable.Viewer):
         """The parts' running or idle state: one message to the browser (``batched``), not one per part."""
         with batched():
             self.running = running
-            self.button.disabled = running
-            self.cancel_button.disabled = not running
+            set_job_controls(running, self.button, self.cancel_button, self.progress)
             self.progress.visible = running
             if running:
-                self._percent = 0
-                self.progress.value = 0
                 self.message.clear()
 
     def _on_queue(self, position):
@@ -100,12 +119,6 @@ class JobPanel(pn.viewable.Viewer):
                                f"{jobs.pool().max_workers} jobs at once)...", position)
         else:
             with_document_lock(self.set_status, "running", "Running...")
-
-    def _on_progress(self, fraction):
-        percent = int(round(100 * fraction))
-        if percent != self._percent:
-            self._percent = percent
-            with_document_lock(setattr, self.progress, "value", percent)
 
     def fail(self, message, kind="danger"):
         """Show a message (e.g. a settings error found before the job was started)."""
@@ -138,7 +151,7 @@ class JobPanel(pn.viewable.Viewer):
         t0 = time.monotonic()
         parts = outcome = None
         try:
-            parts = await job.run(target, args, on_part=on_part, on_progress=self._on_progress,
+            parts = await job.run(target, args, on_part=on_part, on_progress=progress_updater(self.progress),
                                   on_queue=self._on_queue)
         except rda.SimulationCancelled as exc:
             outcome = ("cancelled", f"{self.what} cancelled: {exc}. The previous results are kept.", "warning")

@@ -33,6 +33,7 @@ import rda_core as rda
 from rda_app import jobs
 from rda_app.components.errors import InputError, describe
 from rda_app.components.identification_damping import DampingPanel
+from rda_app.components.job_panel import progress_updater, set_job_controls
 from rda_app.components.text import Message, esc
 from rda_app.components.vehicle_picker import VehiclePicker
 from rda_app.document import run_locked, with_document_lock
@@ -261,7 +262,6 @@ class IdentificationPage(pn.viewable.Viewer):
         self._figures = None
         self.part = None
         self._job = None
-        self._percent = -1
         self.run_button.on_click(self.run)
         self.cancel_button.on_click(lambda _: self.cancel())
         self.picker.param.watch(lambda e: self._offer(), "vehicle")
@@ -337,7 +337,8 @@ class IdentificationPage(pn.viewable.Viewer):
         self._job = job = jobs.Job("identification")
         await run_locked(self._set_running, True)
         try:
-            await job.run(run_sweep, (spec,), on_part=self._on_part, on_progress=self._on_progress)
+            await job.run(run_sweep, (spec,), on_part=self._on_part,
+                          on_progress=progress_updater(self.progress))
         except rda.SimulationCancelled as exc:
             await run_locked(self.alert.show, f"Cancelled: {exc}. The previous results are kept.", "warning")
         except Exception as exc:  # noqa: BLE001
@@ -349,19 +350,10 @@ class IdentificationPage(pn.viewable.Viewer):
         if self._job is not None:
             self._job.cancel.set()
 
-    def _on_progress(self, fraction):
-        percent = int(round(100 * fraction))
-        if percent != self._percent:
-            self._percent = percent
-            with_document_lock(setattr, self.progress, "value", percent)
-
     def _set_running(self, running):
         self.running = running
-        self.run_button.disabled = running
-        self.cancel_button.disabled = not running
+        set_job_controls(running, self.run_button, self.cancel_button, self.progress)
         if running:
-            self._percent = 0
-            self.progress.value = 0
             self.alert.clear()
             self.status.object = '<span class="rda-status">Running...</span>'
 

@@ -22,6 +22,7 @@ from rda_app.components.commands import OpenLoopEditor
 from rda_app.components.controller_editor import ControllerEditor
 from rda_app.components.controllers import for_worker
 from rda_app.components.errors import InputError, describe
+from rda_app.components.job_panel import progress_updater, set_job_controls
 from rda_app.components.plots import ResultPlots
 from rda_app.components.solver import SolverSettings
 from rda_app.components.text import Message, esc
@@ -90,7 +91,6 @@ class SimulatePage(pn.viewable.Viewer):
                          "or sine (value = amplitude).</small>"), self.open_loop, sizing_mode="stretch_width")
         self.pid_card = pn.Column(self.pid, sizing_mode="stretch_width")
         self._job = None
-        self._percent = 0
         self.preset.on_click(self._on_preset)
         self.run_button.on_click(self.run)
         self.cancel_button.on_click(lambda _: self.cancel())
@@ -166,7 +166,8 @@ class SimulatePage(pn.viewable.Viewer):
             return
         try:
             self._job = job = jobs.Job("simulation", reuse=True)  # the session's warm worker: no start-up per Run
-            await job.run(run_simulation, (spec,), on_part=self._on_part, on_progress=self._on_progress,
+            await job.run(run_simulation, (spec,), on_part=self._on_part,
+                          on_progress=progress_updater(self.progress, on_error=self.internal_error),
                           on_queue=self._on_queue)
         except rda.SimulationCancelled as exc:
             await run_locked(self._fail, f"Cancelled: {exc}. The previous results are kept.", "warning")
@@ -262,20 +263,11 @@ class SimulatePage(pn.viewable.Viewer):
             return
         self.plots.prepare(plot_groups(plant, plant_units(plant)), on_error=self.internal_error)
 
-    def _on_progress(self, fraction):
-        percent = int(round(100 * fraction))
-        if percent != self._percent:
-            self._percent = percent
-            with_document_lock(setattr, self.progress, "value", percent, on_error=self.internal_error)
-
     def _set_running(self, running):
         with batched():
             self.running = running
-            self.run_button.disabled = running
-            self.cancel_button.disabled = not running
+            set_job_controls(running, self.run_button, self.cancel_button, self.progress)
             if running:
-                self._percent = 0
-                self.progress.value = 0
                 self.status.object = '<span class="rda-status">Running...</span>'
 
     def _fail(self, message, alert_type="danger"):
