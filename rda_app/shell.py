@@ -8,6 +8,7 @@ import panel as pn
 import param
 
 from rda_app import theme
+from rda_app.components import panes
 from rda_app.pages import PAGES, find
 
 
@@ -81,7 +82,7 @@ def build_app():
     shell = AppShell(page=find(requested_page()).slug)
     if pn.state.location is not None:
         pn.state.location.sync(shell, {"page": "page"})
-    footer = pn.pane.HTML(
+    footer = panes.HTML(
         '<p class="rda-footer">RDA re-creates the RDA toolbox of Chin, Lau, Low and Seet. '
         'See <i>About</i> for how to cite.</p>', sizing_mode="stretch_width")
     return theme.make_template(sidebar=[shell.nav, footer], main=[shell])

@@ -15,6 +15,7 @@ import panel as pn
 import param
 
 import rda_core as rda
+from rda_app.components import panes
 from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.signals import KINDS, CommandSpec
@@ -38,7 +39,7 @@ class CommandRow(pn.viewable.Viewer):
         lo, hi = (self._shown(_bound(v)) for v in limits)
         span = f" ({lo:g} to {hi:g})" if None not in (lo, hi) else ""
         # input names come from the vehicle file (thruster names): text, never markup
-        self.label = pn.pane.HTML(f'<b>{esc(name)}</b> [{esc(unit)}]{esc(span)}', width=210, margin=(12, 5, 0, 5),
+        self.label = panes.HTML(f'<b>{esc(name)}</b> [{esc(unit)}]{esc(span)}', width=210, margin=(12, 5, 0, 5),
                                   css_classes=["rda-command-label"])
         self.kind = pn.widgets.Select(label="Signal", options=list(KINDS), value="constant", width=95)
         self.value = pn.widgets.FloatInput(label=f"Value [{unit}]", value=0.0, start=lo, end=hi, width=95)

@@ -14,7 +14,7 @@ import panel as pn
 import param
 
 import rda_core as rda
-from rda_app.components import controllers
+from rda_app.components import controllers, panes
 from rda_app.components.errors import InputError
 from rda_app.components.text import esc
 
@@ -66,7 +66,7 @@ class ControllerEditor(pn.viewable.Viewer):
         self.setpoint_widgets = [pn.widgets.FloatInput(label=f"{n} [{u}]", value=v, width=90,
                                                        css_classes=["rda-setpoint", f"rda-setpoint-{d}"])
                                  for (d, n, u), v in zip(SETPOINT_FIELDS, DEFAULT_SETPOINT)]
-        self.info = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-controller-info"])
+        self.info = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-controller-info"])
         self.gain_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-controller-gains"])
         self.paper_button.on_click(lambda _: self.set_paper_gains())
         self.default_button.on_click(lambda _: self.set_kind(self.kind.value))
@@ -137,13 +137,13 @@ class ControllerEditor(pn.viewable.Viewer):
                 self.gains[gain.name] = ws
                 units = sorted({gain.unit_for(d) for d in dofs}, key=list(gain.unit).index)
                 rows.append(pn.Column(
-                    pn.pane.HTML(f"<b>{esc(gain.name)}</b> <small>[{esc(', '.join(units))}] "
+                    panes.HTML(f"<b>{esc(gain.name)}</b> <small>[{esc(', '.join(units))}] "
                                  f"{esc(gain.description)}</small>", margin=(4, 5, 0, 5)),
                     pn.FlexBox(*ws, sizing_mode="stretch_width"), sizing_mode="stretch_width"))
             name = type(controller).__name__
             dofs = ", ".join(controllers.setpoint_dofs(controller))
             if not rows:
-                rows = [pn.pane.HTML(f"<small>{esc(name)} has no gain fields: it is designed from the "
+                rows = [panes.HTML(f"<small>{esc(name)} has no gain fields: it is designed from the "
                                      "linearised model (rda.control.LQR.default_for).</small>")]
             self.info.object = f"<small>{esc(name)} on {esc(dofs)}, gains from <code>default_for</code>.</small>"
         tracked = controllers.setpoint_dofs(controller) if controller is not None else ()
@@ -176,8 +176,8 @@ class ControllerEditor(pn.viewable.Viewer):
     def __panel__(self):
         return pn.Column(
             self.kind, self.info,
-            pn.Row(pn.pane.HTML("<b>Gains</b>", width=60), self.paper_button, self.default_button),
+            pn.Row(panes.HTML("<b>Gains</b>", width=60), self.paper_button, self.default_button),
             self.gain_box,
-            pn.pane.HTML("<b>Set point</b> &eta;<sub>d</sub> <small>(on the controlled DOFs)</small>"),
+            panes.HTML("<b>Set point</b> &eta;<sub>d</sub> <small>(on the controlled DOFs)</small>"),
             pn.FlexBox(*self.setpoint_widgets, sizing_mode="stretch_width"),
             sizing_mode="stretch_width")

@@ -6,6 +6,7 @@ The steps (formula, numbers, result, unit, note) come from
 
 import panel as pn
 
+from rda_app.components import panes
 from rda_app.components.text import esc
 from rda_core.design.report import derivation
 
@@ -39,8 +40,8 @@ class Formulas(pn.viewable.Viewer):
         self.steps = steps
         items = []
         for s in self.steps:
-            items.append(pn.pane.HTML(self._title(s), sizing_mode="stretch_width", margin=(8, 5, 0, 5)))
-            items.append(pn.pane.LaTeX(step_latex(s), sizing_mode="stretch_width", renderer="katex",
+            items.append(panes.HTML(self._title(s), sizing_mode="stretch_width", margin=(8, 5, 0, 5)))
+            items.append(panes.LaTeX(step_latex(s), sizing_mode="stretch_width", renderer="katex",
                                        css_classes=[f"rda-formula-{s.key}"]))
         self.column.objects = items
 

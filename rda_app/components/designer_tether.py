@@ -13,6 +13,7 @@ from bokeh.models import ColumnDataSource
 from bokeh.plotting import figure
 
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components.errors import InputError, describe
 from rda_app.components.plots import anchor_ranges
 from rda_app.components.text import Message, esc
@@ -68,8 +69,8 @@ class TetherSection(pn.viewable.Viewer):
                                           css_classes=["rda-tether-degree"])
         self.run_button = pn.widgets.Button(label="Run tether sweep", color="primary", css_classes=["rda-tether-run"])
         self.alert = Message(kind="danger", css_classes=["rda-tether-error"])
-        self.summary = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-tether-summary"])
-        self.equations = pn.pane.LaTeX("", sizing_mode="stretch_width", renderer="katex",
+        self.summary = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-tether-summary"])
+        self.equations = panes.LaTeX("", sizing_mode="stretch_width", renderer="katex",
                                        css_classes=["rda-tether-equation"])
         self.points = ColumnDataSource({"x": [], "h": [], "v": []}, name="rda-tether-points")
         self.curve = ColumnDataSource({"x": [], "h": [], "v": []}, name="rda-tether-fit")

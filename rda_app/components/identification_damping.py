@@ -25,6 +25,7 @@ from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.plotting import figure
 
 import rda_core as rda
+from rda_app.components import panes
 from rda_app.components.errors import InputError, describe
 from rda_app.components.job_panel import JobPanel
 from rda_app.components.text import Message, esc
@@ -130,7 +131,7 @@ class DampingPanel(pn.viewable.Viewer):
                                     accept=".csv,.txt", max_bytes=MAX_UPLOAD_BYTES, what="logged runs",
                                     sizing_mode="stretch_width", css_classes=["rda-ident-upload"])
         self.upload_status = Message(kind="info", css_classes=["rda-ident-upload-status"])
-        self.columns_help = pn.pane.Markdown(
+        self.columns_help = panes.Markdown(
             "Columns: `t [s]` (or `time`), the DOF's velocity (`u [m/s]` ... `r [rad/s]`), the force on it "
             "(`X [N]` ... `N [N m]`), optional `run` (several runs in one file). Units in `[...]` are checked.",
             sizing_mode="stretch_width", css_classes=["rda-ident-columns"])
@@ -143,7 +144,7 @@ class DampingPanel(pn.viewable.Viewer):
         self.job = JobPanel("Fit damping", "damping_fit", prefix="rda-ident-damping", what="Damping fit",
                             idle="Choose the runs and press Fit damping.")
         self.job.button.on_click(self.fit)
-        self.summary = pn.pane.HTML("", sizing_mode="stretch_width")
+        self.summary = panes.HTML("", sizing_mode="stretch_width")
         self.residual_source = ColumnDataSource({"t": [], "residual": [], "run": [], "color": [], "label": []},
                                                 name=RESIDUALS)
         self.results = pn.Column(sizing_mode="stretch_width")
@@ -295,10 +296,10 @@ class DampingPanel(pn.viewable.Viewer):
         note = ("The vehicle value is the chosen vehicle file's (a reference, not the truth of an uploaded log)."
                 if part["source"] == "upload" else "True values: the simulated vehicle's own coefficients.")
         self.results.objects = [
-            pn.pane.DataFrame(table, index=False, float_format="{:.6g}".format, sizing_mode="stretch_width",
+            panes.DataFrame(table, index=False, float_format="{:.6g}".format, sizing_mode="stretch_width",
                               css_classes=["rda-table", "rda-ident-damping-table"],
                               stylesheets=[":host { overflow-x: auto; max-width: 100%; }"]),
-            pn.pane.Markdown(f"95 % intervals from the least-squares covariance (t distribution). {note}",
+            panes.Markdown(f"95 % intervals from the least-squares covariance (t distribution). {note}",
                              sizing_mode="stretch_width"),
             self._figure]
 

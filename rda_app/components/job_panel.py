@@ -27,6 +27,7 @@ import param
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components.errors import describe
 from rda_app.components.text import Message, esc
 from rda_app.document import batched, run_locked, with_document_lock
@@ -89,7 +90,7 @@ class JobPanel(pn.viewable.Viewer):
         self.progress = pn.indicators.Progress(value=0, max=100, height=14, sizing_mode="stretch_width",
                                                bar_color="primary", visible=False,
                                                css_classes=[f"{prefix}-progress"])
-        self.status = pn.pane.HTML(self._status_html("idle", idle), sizing_mode="stretch_width")
+        self.status = panes.HTML(self._status_html("idle", idle), sizing_mode="stretch_width")
         self.message = Message(kind="danger", css_classes=[f"{prefix}-error"])
 
     # ------------------------------------------------------------------ display

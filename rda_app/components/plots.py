@@ -18,6 +18,7 @@ from bokeh.models import ColumnDataSource, HoverTool
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
+from rda_app.components import panes
 from rda_app.components.text import tooltip_text
 from rda_app.document import with_document_lock
 from rda_app.results import plot_data  # noqa: F401 - re-exported for callers
@@ -116,7 +117,7 @@ class ResultPlots(pn.viewable.Viewer):
         # one plot per row: beside the controls two columns would leave each plot ~240 px at
         # 1280 px, too narrow for readable time ticks and legends
         self.layout = pn.Column(sizing_mode="stretch_width", css_classes=["rda-result-grid"])
-        self.placeholder = pn.pane.Markdown("*Run a simulation to see the results here.*")
+        self.placeholder = panes.Markdown("*Run a simulation to see the results here.*")
         self._wanted = None      # (data, groups, placeholder text or None) still to draw
         self._drawn_groups = ()  # groups of the figures on the page
 

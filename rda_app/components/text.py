@@ -21,6 +21,8 @@ import html
 import panel as pn
 import param
 
+from rda_app.components import panes
+
 #: CSS of :class:`Message` (Bootstrap's alert colours, inside the pane's shadow root).
 _MESSAGE_CSS = """
 :host { width: 100%; }
@@ -69,7 +71,7 @@ class Message(pn.viewable.Viewer):
     def __init__(self, text="", kind="danger", css_classes=(), visible=None, **params):
         super().__init__(text=text or "", kind=kind,
                          visible=bool(text) if visible is None else visible, **params)
-        self.pane = pn.pane.HTML(self._html(), sizing_mode="stretch_width", visible=self.visible,
+        self.pane = panes.HTML(self._html(), sizing_mode="stretch_width", visible=self.visible,
                                  css_classes=list(css_classes), stylesheets=[_MESSAGE_CSS], margin=(5, 5))
 
     def _html(self):

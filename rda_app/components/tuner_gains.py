@@ -13,6 +13,7 @@ import panel as pn
 import param
 from panel.links import Callback
 
+from rda_app.components import panes
 from rda_app.components.controllers import build, field_label, gain_dofs, gains_of, shown_gains
 from rda_app.components.errors import InputError
 from rda_app.components.text import esc
@@ -110,11 +111,11 @@ class GainEditor(pn.viewable.Viewer):
                 row.append(w)
             self.sliders[attr] = row
             note = "" if gain.tunable else " (a design limit, not auto-tuned)"
-            items.append(pn.pane.HTML(f"<b>{esc(attr)}</b> <small>{esc(gain.description + note)}</small>",
+            items.append(panes.HTML(f"<b>{esc(attr)}</b> <small>{esc(gain.description + note)}</small>",
                                       margin=(6, 5, 0, 5)))
             items.extend(row)
         if not items:
-            items = [pn.pane.HTML(f"<small>{type(controller).__name__} has no slider gains: it is designed from "
+            items = [panes.HTML(f"<small>{type(controller).__name__} has no slider gains: it is designed from "
                                   "the linearised model (rda.control.LQR.default_for).</small>")]
         self.layout.objects = items
 

@@ -17,6 +17,7 @@ import param
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components.errors import InputError, describe
 from rda_app.components.text import Message, esc
 from rda_app.components.upload import MAX_UPLOAD_BYTES, TextFileInput, human_size
@@ -86,7 +87,7 @@ class VehiclePicker(pn.viewable.Viewer):
                                     css_classes=["rda-upload"])
         self.status = Message(kind="info", css_classes=["rda-upload-status"])
         self.alert = Message(kind="danger", css_classes=["rda-upload-error"])
-        self.info = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-vehicle-info"])
+        self.info = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-vehicle-info"])
         self.select.param.watch(self._on_select, "value")
         self.upload.param.watch(self._on_upload, "upload")
         self.upload.param.watch(self._on_refused, "refused")

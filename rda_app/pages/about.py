@@ -3,6 +3,7 @@
 import panel as pn
 
 import rda_core as rda
+from rda_app.components import panes
 
 PAPER = ("Chin, C. S., Lau, M. W. S., Low, E., Seet, G. G. L.: "
          "*Software for modelling and simulation of a remotely-operated vehicle (ROV)*. "
@@ -47,10 +48,10 @@ class AboutPage(pn.viewable.Viewer):
 
     def __panel__(self):
         return pn.Column(
-            pn.pane.Markdown(TEXT, sizing_mode="stretch_width"),
-            pn.pane.Markdown(f"```bibtex\n{BIBTEX}\n```", sizing_mode="stretch_width",
+            panes.Markdown(TEXT, sizing_mode="stretch_width"),
+            panes.Markdown(f"```bibtex\n{BIBTEX}\n```", sizing_mode="stretch_width",
                              css_classes=["rda-bibtex"]),
-            pn.pane.Markdown(
+            panes.Markdown(
                 "Conventions: SI units (angles in degrees on screen, radians in the core), NED earth "
                 "frame (z down), SNAME notation. Built-in vehicles record their sources in their files; "
                 "the Simulate page shows them under *Provenance*.", sizing_mode="stretch_width"),

@@ -22,6 +22,7 @@ from bokeh.resources import INLINE
 
 import rda_core as rda
 from rda_app.components import analysis_plots as ap
+from rda_app.components import panes
 from rda_app.components.errors import describe
 from rda_app.components.job_panel import JobPanel
 from rda_app.components.vehicle_picker import VehiclePicker
@@ -77,7 +78,7 @@ def _grid(figs):
 
 def explained(fig, key):
     return pn.Column(pn.pane.Bokeh(fig, sizing_mode="stretch_width"),
-                     pn.pane.HTML(f'<p class="rda-explain">{ap.EXPLAIN[key]}</p>'), sizing_mode="stretch_width")
+                     panes.HTML(f'<p class="rda-explain">{ap.EXPLAIN[key]}</p>'), sizing_mode="stretch_width")
 
 
 class AnalysisPage(pn.viewable.Viewer):
@@ -96,7 +97,7 @@ class AnalysisPage(pn.viewable.Viewer):
                             idle="Choose a plant and press Analyse.", button_css=["rda-analyse"])
         self.button = self.job.button
         self.alert = self.job.message
-        self.status = pn.pane.HTML('<span class="rda-status"></span>')
+        self.status = panes.HTML('<span class="rda-status"></span>')
         self.report = pn.widgets.FileDownload(callback=self._report, filename="rda_analysis.html",
                                               label="Download HTML report", disabled=True,
                                               css_classes=["rda-report"])
@@ -170,7 +171,7 @@ class AnalysisPage(pn.viewable.Viewer):
         inputs = html.escape(", ".join(f"{n} [{u}]" if u else n for n, u in zip(sys.input_labels, units)))
         notes = ap.notes_html(dash)
         modes = pn.Column(
-            pn.pane.HTML(notes, css_classes=["rda-analysis-notes"], sizing_mode="stretch_width"),
+            panes.HTML(notes, css_classes=["rda-analysis-notes"], sizing_mode="stretch_width"),
             explained(ap.pole_zero_figure(dash), "pzmap"),
             pn.FlexBox(self._table(ap.modes_table(dash), "Modes"),
                        pn.Column(self._table(ap.ranks_table(dash), "Ranks and bandwidth"),
@@ -179,23 +180,23 @@ class AnalysisPage(pn.viewable.Viewer):
             sizing_mode="stretch_width")
         frequency = pn.Column(
             explained(ap.singular_value_figure(dash), "sv"),
-            pn.pane.HTML(f"<p><b>Bandwidth</b> ({dash.bandwidth.kind}): "
+            panes.HTML(f"<p><b>Bandwidth</b> ({dash.bandwidth.kind}): "
                          f"{'not reached' if dash.bandwidth.omega_b is None else f'{dash.bandwidth.omega_b:.6g} rad/s'}"
                          f" &mdash; {dash.bandwidth.definition}.</p>"),
-            pn.pane.HTML(ap.condition_html(dash), css_classes=["rda-condition"]),
+            panes.HTML(ap.condition_html(dash), css_classes=["rda-condition"]),
             explained(ap.condition_figure(dash), "cond"), sizing_mode="stretch_width")
         coupling = pn.Column(sizing_mode="stretch_width")
         g = ap.gershgorin_figures(dash)
         if g is not None:
             coupling.append(self._table(ap.gershgorin_table(dash), "Diagonal dominance"))
             coupling.append(pn.Column(pn.FlexBox(*[pn.pane.Bokeh(f) for f in g], sizing_mode="stretch_width"),
-                                      pn.pane.HTML(f'<p class="rda-explain">{ap.EXPLAIN["gershgorin"]}</p>'),
+                                      panes.HTML(f'<p class="rda-explain">{ap.EXPLAIN["gershgorin"]}</p>'),
                                       sizing_mode="stretch_width"))
         for fig, key in ((ap.rga_figure(dash), "rga"), (ap.coupling_figure(dash), "coupling")):
             if fig is not None:
                 coupling.append(explained(fig, key))
         if not coupling.objects:
-            coupling.append(pn.pane.HTML("<p>Gershgorin bands and the RGA need a square system; the coupling "
+            coupling.append(panes.HTML("<p>Gershgorin bands and the RGA need a square system; the coupling "
                                          "discs a matrix vehicle.</p>"))
         # dynamic tabs: only the tab on screen is rendered, so a new analysis shows at once
         active = self.tabs.active if self.tabs is not None else 0
@@ -210,7 +211,7 @@ class AnalysisPage(pn.viewable.Viewer):
 
     @staticmethod
     def _table(frame, title):
-        return pn.Column(f"**{title}**", pn.pane.DataFrame(frame, index=False, float_format="{:.5g}".format,
+        return pn.Column(f"**{title}**", panes.DataFrame(frame, index=False, float_format="{:.5g}".format,
                                                            css_classes=["rda-table"]))
 
     def report_html(self):

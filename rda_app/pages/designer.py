@@ -13,6 +13,7 @@ import panel as pn
 import param
 
 import rda_core.design as rd
+from rda_app.components import panes
 from rda_app.components.designer_formulas import Formulas
 from rda_app.components.designer_sketch import ThreeView
 from rda_app.components.designer_table import ComponentTable
@@ -104,9 +105,9 @@ class DesignerPage(pn.viewable.Viewer):
         self.trim_ballast_z = pn.widgets.FloatInput(label="ballast z [m]", value=0.2, step=0.01, width=120)
         self.trim_button = pn.widgets.Button(label="Add float and ballast for neutral buoyancy",
                                              css_classes=["rda-designer-trim"])
-        self.trim_info = pn.pane.HTML("", css_classes=["rda-designer-trim-info"])
+        self.trim_info = panes.HTML("", css_classes=["rda-designer-trim-info"])
         self.alert = Message(kind="danger", css_classes=["rda-designer-error"])
-        self.results = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-designer-results"])
+        self.results = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-designer-results"])
         self.sketch = ThreeView()
         self.formulas = Formulas()
         self.tether = TetherSection(rho=1024.0)
@@ -206,10 +207,10 @@ class DesignerPage(pn.viewable.Viewer):
 
     def __panel__(self):
         def title(text):
-            return pn.pane.HTML(f'<h3 class="rda-section-title">{text}</h3>', sizing_mode="stretch_width")
+            return panes.HTML(f'<h3 class="rda-section-title">{text}</h3>', sizing_mode="stretch_width")
         return pn.Column(
             title("Components"),
-            pn.pane.HTML("<small>Body frame: x forward, y starboard, z down; sizes in metres. Give mass "
+            panes.HTML("<small>Body frame: x forward, y starboard, z down; sizes in metres. Give mass "
                          "<i>or</i> density. Box: length × width × height; cylinder: length × D (width column) "
                          "along its axis; sphere: D (width column). Flooded parts give no buoyancy; "
                          "untick <i>hydrodynamic</i> to keep a part out of added mass and drag. A <i>cad</i> row takes "

@@ -31,6 +31,7 @@ from bokeh.plotting import figure
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components.errors import InputError, describe
 from rda_app.components.identification_damping import DampingPanel
 from rda_app.components.job_panel import progress_updater, set_job_controls
@@ -250,8 +251,8 @@ class IdentificationPage(pn.viewable.Viewer):
                                                css_classes=["rda-cancel"])
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=18)
         self.alert = Message(css_classes=["rda-ident-error"])
-        self.status = pn.pane.HTML('<span class="rda-status">Choose a plant and press Run sweep.</span>')
-        self.notes = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-ident-notes"])
+        self.status = panes.HTML('<span class="rda-status">Choose a plant and press Run sweep.</span>')
+        self.notes = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-ident-notes"])
         self.body = pn.Column(sizing_mode="stretch_width")
         self.source = ColumnDataSource({k: [] for k in BODE_COLUMNS}, name=BODE)
         self.trace_source = ColumnDataSource({"t": [], "R": [], "I": []}, name=TRACE)
@@ -418,8 +419,8 @@ class IdentificationPage(pn.viewable.Viewer):
         self.notes.object = self._notes(part)
         self.download.disabled = not part.get("csv")
         self.body.objects = [gain, phase, self.notes,
-                             pn.pane.Markdown("**Measured against rda.linearize at the same operating point**"),
-                             pn.pane.DataFrame(table, index=False, float_format="{:.5g}".format,
+                             panes.Markdown("**Measured against rda.linearize at the same operating point**"),
+                             panes.DataFrame(table, index=False, float_format="{:.5g}".format,
                                                css_classes=["rda-table", "rda-ident-table"],
                                                sizing_mode="stretch_width",
                                                stylesheets=[":host { overflow-x: auto; max-width: 100%; }"]),

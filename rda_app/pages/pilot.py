@@ -26,6 +26,7 @@ import param
 from panel.io.state import set_curdoc
 
 import rda_core as rda
+from rda_app.components import panes
 from rda_app.components import pipeline_model as pm
 from rda_app.components.errors import describe
 from rda_app.components.pilot_input import KEY_MAP, PilotInput
@@ -128,7 +129,7 @@ class PilotPage(pn.viewable.Viewer):
                                                step=0.5, width=190, css_classes=["rda-pilot-wp-radius"])
         self.waypoints = PointsTable("Waypoints", pm.WAYPOINT_COLUMNS, pm.DEFAULT_WAYPOINTS, "rda-pilot-waypoints")
         self.waypoint_box = pn.Column(
-            pn.pane.HTML("<small>Points in NED: x north, y east, z depth (down), metres; each corner is cut by an "
+            panes.HTML("<small>Points in NED: x north, y east, z depth (down), metres; each corner is cut by an "
                          "arc of the turning radius.</small>", sizing_mode="stretch_width", margin=(0, 5)),
             self.wp_radius, self.waypoints, sizing_mode="stretch_width", visible=False)
         self.start = pn.widgets.Toggle(label="Start", value=False, color="primary",
@@ -448,14 +449,14 @@ class PilotPage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         controls = pn.Column(
-            pn.pane.Markdown("### Pilot", margin=(0, 5)),
+            panes.Markdown("### Pilot", margin=(0, 5)),
             self.vehicle, self.controller,
-            pn.pane.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
+            panes.Markdown("**Assists**", margin=(0, 5)), self.depth_hold, self.heading_hold, self.station,
             self.real_time, pn.Row(self.current_speed, self.current_dir), self.pipe,
             # the message above the waypoint box and the Start button, next to the fields it names: below the
             # waypoint table and the key map it was out of the window at 1280x800
             self.message, self.waypoint_box, pn.Row(self.start, self.reset_button),
-            pn.pane.HTML(key_map_html(), stylesheets=[KEYS_CSS], sizing_mode="stretch_width"),
+            panes.HTML(key_map_html(), stylesheets=[KEYS_CSS], sizing_mode="stretch_width"),
             self.input, width=340)
         scope = pn.Column(self.scope_choice, self.scope_pane, sizing_mode="stretch_width")
         return pn.Row(controls, pn.Column(self.plan_pane, scope, sizing_mode="stretch_width"),

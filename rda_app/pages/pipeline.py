@@ -24,6 +24,7 @@ import param
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components import pipeline_model as pm
 from rda_app.components.errors import InputError, describe
 from rda_app.components.job_panel import JobPanel
@@ -44,7 +45,7 @@ SHORT_TITLES = {"x north [m]": "x (N) [m]", "y east [m]": "y (E) [m]", "z depth 
 
 
 def _note(html, **kw):
-    return pn.pane.HTML(f'<p class="rda-pipeline-note">{html}</p>', sizing_mode="stretch_width",
+    return panes.HTML(f'<p class="rda-pipeline-note">{html}</p>', sizing_mode="stretch_width",
                         stylesheets=[NOTE_CSS], **kw)
 
 
@@ -153,12 +154,12 @@ class PipelinePage(pn.viewable.Viewer):
         self.download = pn.widgets.FileDownload(callback=self._csv, filename="rda_pipeline.csv",
                                                 label="Download CSV", disabled=True, color="light",
                                                 css_classes=["rda-pipeline-download"])
-        self.summary = pn.pane.HTML('<span class="rda-pipeline-summary" data-runs="0">No run yet.</span>',
+        self.summary = panes.HTML('<span class="rda-pipeline-summary" data-runs="0">No run yet.</span>',
                                     sizing_mode="stretch_width")
         self.plots = PipelinePlots()
         self.view3d = View3D(sizing_mode="stretch_width", css_classes=["rda-pipeline-view3d"], height_px=380,
                              empty_text="No run yet: the 3-D view shows the run here.")
-        self.metrics = pn.pane.HTML(metrics_html(None), sizing_mode="stretch_width", stylesheets=[TABLE_CSS],
+        self.metrics = panes.HTML(metrics_html(None), sizing_mode="stretch_width", stylesheets=[TABLE_CSS],
                                     css_classes=["rda-pipeline-metrics-pane"])
         self.vehicle.param.watch(lambda e: self._on_vehicle(), "value")
         self.controller.param.watch(lambda e: self._on_controller(), "value")
@@ -381,7 +382,7 @@ class PipelinePage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         f = self.inputs
-        title = partial(pn.pane.HTML, sizing_mode="stretch_width")
+        title = partial(panes.HTML, sizing_mode="stretch_width")
         left = pn.Column(
             title('<h3 class="rda-section-title">Pipe</h3>'), self.kind, self.pipe_box, self.pipe_note,
             title('<h3 class="rda-section-title">Vehicle and controller</h3>'), self.vehicle, self.vehicle_note,

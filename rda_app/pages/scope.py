@@ -22,6 +22,7 @@ from bokeh.models import ColumnDataSource
 from bokeh.plotting import figure
 
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components import pipeline_model as pm
 from rda_app.components import pipeline_scope as ps
 from rda_app.components.errors import InputError, describe
@@ -48,7 +49,7 @@ FIELDS = (("x", "Set point x north [m]", -100.0, 100.0, 1.0), ("y", "Set point y
 
 
 def _note(text):
-    return pn.pane.HTML(f'<p class="rda-scope-note">{text}</p>', sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
+    return panes.HTML(f'<p class="rda-scope-note">{text}</p>', sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
 
 
 def _number(value):
@@ -148,7 +149,7 @@ class ScopePage(pn.viewable.Viewer):
         self.upload.param.watch(self._on_upload, "upload")
         self.upload.param.watch(self._on_refused, "refused")
         self.upload_message = Message(kind="danger", css_classes=["rda-scope-upload-error"])
-        self.runs_pane = pn.pane.HTML(sizing_mode="stretch_width", css_classes=["rda-scope-runs"])
+        self.runs_pane = panes.HTML(sizing_mode="stretch_width", css_classes=["rda-scope-runs"])
         self.remove = pn.widgets.Button(label="Remove last run", css_classes=["rda-scope-remove"])
         self.remove.on_click(lambda e: self._remove_last())
         self.dofs = pn.widgets.CheckButtonGroup(options=list(ps.DOFS), value=["x", "z", "psi"], color="primary",
@@ -164,11 +165,11 @@ class ScopePage(pn.viewable.Viewer):
         self.download = pn.widgets.FileDownload(callback=self._csv, filename="rda_comparison.csv",
                                                 label="Download comparison CSV", disabled=True, color="light",
                                                 css_classes=["rda-scope-download"])
-        self.summary = pn.pane.HTML('<span class="rda-scope-summary" data-comparisons="0">No comparison yet.</span>',
+        self.summary = panes.HTML('<span class="rda-scope-summary" data-comparisons="0">No comparison yet.</span>',
                                     sizing_mode="stretch_width")
         self.plots = pn.Column(sizing_mode="stretch_width")
-        self.metrics = pn.pane.HTML(metrics_html(None), sizing_mode="stretch_width", stylesheets=[TABLE_CSS])
-        self.frames_note = pn.pane.HTML(sizing_mode="stretch_width", css_classes=["rda-scope-frames-note"])
+        self.metrics = panes.HTML(metrics_html(None), sizing_mode="stretch_width", stylesheets=[TABLE_CSS])
+        self.frames_note = panes.HTML(sizing_mode="stretch_width", css_classes=["rda-scope-frames-note"])
         self.frames = pn.Column(sizing_mode="stretch_width")
         self.vehicle.param.watch(lambda e: self._offer_controllers(), "value")
         self._checks = 0
@@ -331,7 +332,7 @@ class ScopePage(pn.viewable.Viewer):
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):
-        title = partial(pn.pane.HTML, sizing_mode="stretch_width")
+        title = partial(panes.HTML, sizing_mode="stretch_width")
         left = pn.Column(
             title('<h3 class="rda-section-title">Runs</h3>'),
             self.vehicle, self.controller, pn.FlexBox(*self.inputs.values(), sizing_mode="stretch_width"),

@@ -18,6 +18,7 @@ import param
 
 import rda_core as rda
 from rda_app import jobs
+from rda_app.components import panes
 from rda_app.components.commands import OpenLoopEditor
 from rda_app.components.controller_editor import ControllerEditor
 from rda_app.components.controllers import for_worker
@@ -64,7 +65,7 @@ class SimulatePage(pn.viewable.Viewer):
         super().__init__(**params)
         self.picker = VehiclePicker()
         self.open_loop = OpenLoopEditor(vehicle=self.picker.vehicle)
-        self.scenario_note = pn.pane.HTML("", sizing_mode="stretch_width", css_classes=["rda-scenario"])
+        self.scenario_note = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-scenario"])
         self._x0 = None
         self.pid = ControllerEditor(self.picker.vehicle)
         self.solver = SolverSettings()
@@ -77,9 +78,9 @@ class SimulatePage(pn.viewable.Viewer):
                                                css_classes=["rda-cancel"])
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=18,
                                                bar_color="primary")
-        self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width")
+        self.status = panes.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width")
         self.alert = Message(kind="danger", css_classes=["rda-run-error"])
-        self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width",
+        self.note = panes.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width",
                                   css_classes=["rda-paper-note"])
         self.download = pn.widgets.FileDownload(callback=self._csv, filename="rda_simulation.csv",
                                                 label="Download CSV", disabled=True, color="light",
@@ -87,7 +88,7 @@ class SimulatePage(pn.viewable.Viewer):
         self.plots = ResultPlots()
         self.open_loop_card = pn.Column(
             self.scenario_note,
-            pn.pane.HTML("<small>One signal per plant input: constant, step (0 before the step time) "
+            panes.HTML("<small>One signal per plant input: constant, step (0 before the step time) "
                          "or sine (value = amplitude).</small>"), self.open_loop, sizing_mode="stretch_width")
         self.pid_card = pn.Column(self.pid, sizing_mode="stretch_width")
         self._job = None
@@ -293,10 +294,10 @@ class SimulatePage(pn.viewable.Viewer):
     def __panel__(self):
         return pn.Row(
             pn.Column(
-                pn.pane.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
-                pn.pane.HTML('<h3 class="rda-section-title">Inputs</h3>'), self.mode,
+                panes.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
+                panes.HTML('<h3 class="rda-section-title">Inputs</h3>'), self.mode,
                 self.open_loop_card, self.pid_card,
-                pn.pane.HTML('<h3 class="rda-section-title">Solver</h3>'), self.solver,
+                panes.HTML('<h3 class="rda-section-title">Solver</h3>'), self.solver,
                 pn.Row(self.preset, self.run_button, self.cancel_button),
                 self.progress, self.download,
                 width=450),

@@ -12,7 +12,7 @@ received so far stay on the page.
 import panel as pn
 import param
 
-from rda_app.components import controllers
+from rda_app.components import controllers, panes
 from rda_app.components import sweeps_model as sm
 from rda_app.components.errors import describe
 from rda_app.components.job_panel import JobPanel
@@ -54,10 +54,10 @@ class SweepsPage(pn.viewable.Viewer):
                                                   sizing_mode="stretch_width")
         self.job = JobPanel("Run sweep", "sweep", prefix="rda-sweeps", what="Sweep",
                             idle="Choose a sweep and press Run sweep.")
-        self.where = pn.pane.HTML(self._where_html(), sizing_mode="stretch_width")
+        self.where = panes.HTML(self._where_html(), sizing_mode="stretch_width")
         self.plots = SweepPlots()
         self.size = 0
-        self.summary = pn.pane.HTML(self._summary_html(), sizing_mode="stretch_width")
+        self.summary = panes.HTML(self._summary_html(), sizing_mode="stretch_width")
         self.results = pn.Column(self.summary, sizing_mode="stretch_width")
         self.job.button.on_click(self.run)
         self.kind.param.watch(lambda e: self._show_fields(), "value")

@@ -35,6 +35,7 @@ import panel as pn
 import param
 import tomli_w
 
+from rda_app.components import panes
 from rda_app.components import thrusters_model as tm
 from rda_app.components.errors import USER_ERRORS, InputError, describe
 from rda_app.components.text import Message, esc
@@ -125,16 +126,16 @@ class ThrustersPage(pn.viewable.Viewer):
         self.track_high = pn.widgets.FloatInput(label="High u_a [m/s]", value=1.0, step=0.1, width=120,
                                                 css_classes=["rda-thr-track-high"], stylesheets=[INVALID_CSS])
         self.track_alert = Message(kind="danger", css_classes=["rda-thr-track-error"])
-        self.track_table = pn.pane.HTML('<p class="rda-thr-tracking" data-runs="0">Not run yet.</p>',
+        self.track_table = panes.HTML('<p class="rda-thr-tracking" data-runs="0">Not run yet.</p>',
                                         sizing_mode="stretch_width", stylesheets=[NOTE_CSS, TABLE_CSS])
         self.track_runs = 0
         self._track_key = None
         self.reset = pn.widgets.Button(label="Reset parameters", color="light", css_classes=["rda-thr-reset"])
         self.param_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-thr-params"])
-        self.sources = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
+        self.sources = panes.HTML("", sizing_mode="stretch_width", stylesheets=[NOTE_CSS])
         self.alert = Message(kind="danger", css_classes=["rda-thr-error"])
         self.note = Message(kind="info", css_classes=["rda-thr-note-msg"])
-        self.status = pn.pane.HTML('<span class="rda-status rda-thr-status" data-runs="0">No run yet.</span>',
+        self.status = panes.HTML('<span class="rda-status rda-thr-status" data-runs="0">No run yet.</span>',
                                    sizing_mode="stretch_width", height=30)
         self.plots = ThrusterPlots()
         self.dl_csv = pn.widgets.FileDownload(callback=self._csv, filename="rda_thrusters_response.csv",
@@ -160,7 +161,7 @@ class ThrustersPage(pn.viewable.Viewer):
         self.drive.param.watch(lambda e: self._on_drive(), "value")
         self.shape.param.watch(lambda e: self._on_drive(), "value")
         tracking = pn.Column(
-            pn.pane.HTML("<small>From rest, a thrust-demand step through each thruster controller "
+            panes.HTML("<small>From rest, a thrust-demand step through each thruster controller "
                          "(rda.thrusters.controller) at a low and a high advance speed, over the page's duration. "
                          "Mean P_el is the mean of the returned electrical power; the thrust error is the RMS of "
                          "the returned T - demand after the step (t &gt; 0).</small>", sizing_mode="stretch_width"),
@@ -243,7 +244,7 @@ class ThrustersPage(pn.viewable.Viewer):
                                         stylesheets=[INVALID_CSS])
             box.param.watch(partial(self._on_param, r.name), "value")
             self.inputs[r.name] = box
-            note = pn.pane.HTML(f'<p class="rda-thr-note">{esc(r.description)}<br><i>{esc(r.source)}</i></p>',
+            note = panes.HTML(f'<p class="rda-thr-note">{esc(r.description)}<br><i>{esc(r.source)}</i></p>',
                                 sizing_mode="stretch_width", stylesheets=[NOTE_CSS], margin=(18, 5, 0, 5))
             rows.append(pn.Row(box, note, sizing_mode="stretch_width"))
         self.param_box.objects = rows
@@ -684,21 +685,21 @@ class ThrustersPage(pn.viewable.Viewer):
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         def title(text):
-            return pn.pane.HTML(f'<h3 class="rda-section-title">{text}</h3>', margin=(5, 5, 0, 5))
+            return panes.HTML(f'<h3 class="rda-section-title">{text}</h3>', margin=(5, 5, 0, 5))
         controls = pn.Column(
             title("Thrusters"), self.parameter_set,
-            pn.pane.HTML("<small>Models (overlaid)</small>", margin=(0, 5)), self.model_choice, self.note,
+            panes.HTML("<small>Models (overlaid)</small>", margin=(0, 5)), self.model_choice, self.note,
             title("Input"), self.drive, self.drive_note,
             pn.Row(self.shape, self.fraction, self.demand),
             pn.Row(self.rate, self.amplitude, self.frequency),
             pn.Row(self.u_a, self.t_final),
-            pn.pane.HTML("<small>From rest at a fixed advance speed u_a. Open loop: the command is a fraction of "
+            panes.HTML("<small>From rest at a fixed advance speed u_a. Open loop: the command is a fraction of "
                          "each model's range (volts, N m or rev/s); with a thruster controller it is the thrust "
                          "demand [N]. The ramp rises at its rate and holds the level; the sine is level + "
                          "amplitude sin(2 pi f t).</small>", margin=(0, 5)),
             title("Parameters"), self.edit_model, self.sources, self.param_box, self.reset,
             title("Export"), pn.Row(self.dl_csv, self.dl_toml),
-            pn.pane.HTML("<small>Use on vehicle: the vehicle with every thruster on the edited model (the "
+            panes.HTML("<small>Use on vehicle: the vehicle with every thruster on the edited model (the "
                          "parameters above) and the chosen Drive as its thruster controller, opened on "
                          "Simulate.</small>", margin=(0, 5)),
             pn.Row(self.vehicle, self.use_button), self.use_note, width=440)

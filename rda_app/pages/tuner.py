@@ -23,7 +23,7 @@ import tomli_w
 
 import rda_core as rda
 from rda_app import jobs
-from rda_app.components import controllers
+from rda_app.components import controllers, panes
 from rda_app.components import tuner_model as tm
 from rda_app.components.controllers import for_worker
 from rda_app.components.errors import USER_ERRORS, InputError, describe
@@ -120,11 +120,11 @@ class TunerPage(pn.viewable.Viewer):
         self.pin_button = pn.widgets.Button(label="Pin run", color="light", css_classes=["rda-tuner-pin"])
         self.unpin_button = pn.widgets.Button(label="Clear pin", color="light", disabled=True)
         self.alert = Message(kind="danger", css_classes=["rda-tuner-error"])
-        self.note = pn.pane.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width")
-        self.status = pn.pane.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width",
+        self.note = panes.Alert(PAPER_NOTE, alert_type="info", visible=False, sizing_mode="stretch_width")
+        self.status = panes.HTML('<span class="rda-status">No run yet.</span>', sizing_mode="stretch_width",
                                    height=30)
         self.plots = ResponsePlots()
-        self.metrics_pane = pn.pane.HTML("", sizing_mode="stretch_width", min_height=120, stylesheets=[TABLE_CSS],
+        self.metrics_pane = panes.HTML("", sizing_mode="stretch_width", min_height=120, stylesheets=[TABLE_CSS],
                                          css_classes=["rda-tuner-metrics-pane"])
         # auto-tune
         self.method = pn.widgets.Select(label="Method", options=list(rda.tuning.METHODS), value="Nelder-Mead",
@@ -136,8 +136,8 @@ class TunerPage(pn.viewable.Viewer):
                                              css_classes=["rda-tuner-tune-cancel"])
         self.tune_progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=16,
                                                     bar_color="primary", css_classes=["rda-tuner-tune-progress"])
-        self.tune_status = pn.pane.HTML("", sizing_mode="stretch_width")
-        self.compare_pane = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[TABLE_CSS])
+        self.tune_status = panes.HTML("", sizing_mode="stretch_width")
+        self.compare_pane = panes.HTML("", sizing_mode="stretch_width", stylesheets=[TABLE_CSS])
         # robustness
         self.n_samples = pn.widgets.IntInput(label="Samples", value=200, start=1, width=90)
         self.mc_seed = pn.widgets.IntInput(label="Seed", value=0, width=80)
@@ -149,7 +149,7 @@ class TunerPage(pn.viewable.Viewer):
                                            css_classes=["rda-tuner-mc-cancel"])
         self.mc_progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width", height=16,
                                                   bar_color="primary")
-        self.mc_status = pn.pane.HTML('<span class="rda-status">Press Run Monte Carlo.</span>',
+        self.mc_status = panes.HTML('<span class="rda-status">Press Run Monte Carlo.</span>',
                                       sizing_mode="stretch_width")
         self.mc_alert = Message(kind="danger", css_classes=["rda-tuner-mc-error"])
         self.envelope = EnvelopePlots()
@@ -655,19 +655,19 @@ class TunerPage(pn.viewable.Viewer):
 
     def _response_tab(self):
         tune = pn.Column(
-            pn.pane.HTML('<h3 class="rda-section-title">Auto-tune</h3>'
+            panes.HTML('<h3 class="rda-section-title">Auto-tune</h3>'
                          '<small>rda.tuning.tune from the sliders\' gains: minimise ITAE with overshoot <= 10 %, '
                          '2 % settling <= 60 s and no saturation (runs in a worker process).</small>'),
             pn.FlexBox(self.method, self.max_evaluations, self.tune_seed, sizing_mode="stretch_width"),
             pn.Row(self.tune_button, self.tune_cancel), self.tune_progress, self.tune_status, self.compare_pane,
             sizing_mode="stretch_width")
         return pn.Column(self.alert, self.note, self.status, self.plots,
-                         pn.pane.HTML('<h3 class="rda-section-title">Metrics</h3>'), self.metrics_pane, tune,
+                         panes.HTML('<h3 class="rda-section-title">Metrics</h3>'), self.metrics_pane, tune,
                          sizing_mode="stretch_width")
 
     def _robust_tab(self):
         return pn.Column(
-            pn.pane.HTML("<small>Perturb M, D and g within the bounds (uniform, per entry) plus the paper's "
+            panes.HTML("<small>Perturb M, D and g within the bounds (uniform, per entry) plus the paper's "
                          "state-dependent term |&Delta;| &lt;= 0.001 ||L|| + 0.001; every sample runs in one "
                          "batched integration (rda.robustness). Specifications: overshoot <= 10 %, "
                          "2 % settling <= 60 s.</small>"),
@@ -678,16 +678,16 @@ class TunerPage(pn.viewable.Viewer):
 
     def __panel__(self):
         controls = pn.Column(
-            pn.pane.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
-            pn.pane.HTML('<h3 class="rda-section-title">Controller</h3>'), pn.Row(self.kind, self.preset),
+            panes.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
+            panes.HTML('<h3 class="rda-section-title">Controller</h3>'), pn.Row(self.kind, self.preset),
             self.choice_note,
-            pn.pane.HTML('<h3 class="rda-section-title">Reference (set point)</h3>'),
+            panes.HTML('<h3 class="rda-section-title">Reference (set point)</h3>'),
             pn.Row(*self.setpoint_widgets[:3]), pn.Row(*self.setpoint_widgets[3:]),
             pn.Row(self.duration, self.reference, self.ref_omega),
-            pn.pane.HTML('<small>The live response follows the chosen shape; auto-tune and robustness '
+            panes.HTML('<small>The live response follows the chosen shape; auto-tune and robustness '
                          'use the step set point (the paper\'s scenario).</small>'),
-            pn.pane.HTML('<h3 class="rda-section-title">Gains</h3>'), self.gains,
+            panes.HTML('<h3 class="rda-section-title">Gains</h3>'), self.gains,
             pn.Row(self.pin_button, self.unpin_button),
-            pn.pane.HTML('<h3 class="rda-section-title">Export</h3>'), pn.Row(self.dl_toml, self.dl_json),
+            panes.HTML('<h3 class="rda-section-title">Export</h3>'), pn.Row(self.dl_toml, self.dl_json),
             self.dl_csv, width=400)
         return pn.Row(controls, self.tabs, sizing_mode="stretch_width")
