@@ -27,8 +27,10 @@ import asyncio
 import contextlib
 import functools
 import logging
+import os
 
 import panel as pn
+from bokeh.settings import settings as bokeh_settings
 from panel.io.state import set_curdoc
 
 LOG = logging.getLogger("rda_app")
@@ -172,3 +174,20 @@ def frozen_models():
     """
     doc = pn.state.curdoc
     return doc.models.freeze() if doc is not None else contextlib.nullcontext()
+
+
+def skip_session_validation():
+    """Let the tests, not every session, run Bokeh's checks of the app's documents.
+
+    Once the app script has built a session's document, Bokeh's server checks its model
+    graph (``bokeh.core.validation``: e.g. a glyph reading a column its source lacks) while
+    its setting ``validate_doc`` is on, the default, and logs what it finds.  That check took
+    60-84 ms of the 0.5-1.3 s page build of the larger pages on this project's 2-core machine
+    (2026-12-24), in every session, to warn of result areas that are empty until their first
+    result (W-1002, EMPTY_LAYOUT).  tests/app/test_document_validation.py runs the same check
+    on every page's document and fails on any error, and on any warning but that one.  Nothing
+    is changed when ``BOKEH_VALIDATE_DOC`` is set: an operator can turn the per-session check
+    back on.
+    """
+    if "BOKEH_VALIDATE_DOC" not in os.environ:
+        bokeh_settings.perform_document_validation.set_value(False)
