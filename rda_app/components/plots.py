@@ -117,7 +117,8 @@ class ResultPlots(pn.viewable.Viewer):
         # one plot per row: beside the controls two columns would leave each plot ~240 px at
         # 1280 px, too narrow for readable time ticks and legends
         self.layout = pn.Column(sizing_mode="stretch_width", css_classes=["rda-result-grid"])
-        self.placeholder = panes.Markdown("*Run a simulation to see the results here.*")
+        # no margin of its own: emptied after the first run, it then takes no room
+        self.placeholder = panes.Markdown("*Run a simulation to see the results here.*", margin=(0, 10))
         self._wanted = None      # (data, groups, placeholder text or None) still to draw
         self._drawn_groups = ()  # groups of the figures on the page
 
@@ -151,10 +152,9 @@ class ResultPlots(pn.viewable.Viewer):
                 self.source.data = data
             else:
                 self._build(data, groups)
-            if placeholder is None:
-                self.placeholder.visible = False
-            else:
-                self.placeholder.object = placeholder
+            # the hint goes by its text: a change of ``visible`` would make BokehJS lay out the
+            # whole page, figures included, a second time in the same message (a text does not)
+            self.placeholder.object = "" if placeholder is None else placeholder
 
     def _build(self, data, groups):
         """New figures for the groups not on the page; a figure whose group is still wanted stays.
