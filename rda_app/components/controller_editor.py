@@ -16,6 +16,7 @@ import param
 import rda_core as rda
 from rda_app.components import controllers, panes
 from rda_app.components.errors import InputError
+from rda_app.components.shown import show_only
 from rda_app.components.text import esc
 
 #: Set point fields: (DOF, name, unit shown); angles are entered in degrees.
@@ -68,6 +69,9 @@ class ControllerEditor(pn.viewable.Viewer):
                                  for (d, n, u), v in zip(SETPOINT_FIELDS, DEFAULT_SETPOINT)]
         self.info = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-controller-info"])
         self.gain_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-controller-gains"])
+        self.gains_label = panes.HTML("<b>Gains</b>", width=60)
+        self.gain_buttons = pn.Row(self.gains_label, self.paper_button, self.default_button)
+        self.setpoint_box = pn.FlexBox(*self.setpoint_widgets, sizing_mode="stretch_width")
         self.paper_button.on_click(lambda _: self.set_paper_gains())
         self.default_button.on_click(lambda _: self.set_kind(self.kind.value))
         self._switching = False
@@ -148,13 +152,13 @@ class ControllerEditor(pn.viewable.Viewer):
             self.info.object = f"<small>{esc(name)} on {esc(dofs)}, gains from <code>default_for</code>.</small>"
         tracked = controllers.setpoint_dofs(controller) if controller is not None else ()
         for w, (d, _, _), v in zip(self.setpoint_widgets, SETPOINT_FIELDS, DEFAULT_SETPOINT):
-            on = d in tracked
-            if not on:
+            if d not in tracked:
                 w.value = 0.0
             elif not w.visible:
                 w.value = v
-            w.visible = on
-        self.paper_button.visible = controller is not None and type(controller).__name__ == "PID"
+        show_only(self.setpoint_box, self.setpoint_widgets, [d in tracked for d, _, _ in SETPOINT_FIELDS])
+        pid = controller is not None and type(controller).__name__ == "PID"
+        show_only(self.gain_buttons, [self.gains_label, self.paper_button, self.default_button], [True, pid, True])
         self.gain_box.objects = rows
         self.changed += 1
 
@@ -176,8 +180,8 @@ class ControllerEditor(pn.viewable.Viewer):
     def __panel__(self):
         return pn.Column(
             self.kind, self.info,
-            pn.Row(panes.HTML("<b>Gains</b>", width=60), self.paper_button, self.default_button),
+            self.gain_buttons,
             self.gain_box,
             panes.HTML("<b>Set point</b> &eta;<sub>d</sub> <small>(on the controlled DOFs)</small>"),
-            pn.FlexBox(*self.setpoint_widgets, sizing_mode="stretch_width"),
+            self.setpoint_box,
             sizing_mode="stretch_width")

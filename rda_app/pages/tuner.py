@@ -27,6 +27,7 @@ from rda_app.components import controllers, panes
 from rda_app.components import tuner_model as tm
 from rda_app.components.controllers import for_worker
 from rda_app.components.errors import USER_ERRORS, InputError, describe
+from rda_app.components.shown import show_only
 from rda_app.components.text import Message, esc
 from rda_app.components.tuner_gains import GainEditor
 from rda_app.components.tuner_plots import EnvelopePlots, ResponsePlots
@@ -113,6 +114,7 @@ class TunerPage(pn.viewable.Viewer):
         self.preset = pn.widgets.Button(label="Paper preset", color="success", css_classes=["rda-tuner-preset"])
         self.setpoint_widgets = [pn.widgets.FloatInput(label=f"{n} [{u}]", value=v, width=78)
                                  for (n, u), v in zip(SETPOINT_FIELDS, tm.PAPER_SETPOINT)]
+        self.setpoint_rows = (pn.Row(*self.setpoint_widgets[:3]), pn.Row(*self.setpoint_widgets[3:]))
         self.duration = pn.widgets.FloatInput(label="Duration [s]", value=tm.PAPER_T_FINAL, start=0.0, width=90)
         self.reference = pn.widgets.Select(label="Reference shape", options=tm.REFERENCES, value="step", width=160)
         self.ref_omega = pn.widgets.FloatInput(label="omega [rad/s]", value=0.2, step=0.05, width=95)
@@ -248,10 +250,11 @@ class TunerPage(pn.viewable.Viewer):
         hold, self._hold = self._hold, True
         try:
             for w, d in zip(self.setpoint_widgets, tm.ETA):
-                on = d in dofs
-                if not on and w.value != 0.0:
+                if d not in dofs and w.value != 0.0:
                     w.value = 0.0
-                w.visible = on
+            for row, widgets, eta in ((self.setpoint_rows[0], self.setpoint_widgets[:3], tm.ETA[:3]),
+                                      (self.setpoint_rows[1], self.setpoint_widgets[3:], tm.ETA[3:])):
+                show_only(row, widgets, [d in dofs for d in eta])
         finally:
             self._hold = hold
 
@@ -682,7 +685,7 @@ class TunerPage(pn.viewable.Viewer):
             panes.HTML('<h3 class="rda-section-title">Controller</h3>'), pn.Row(self.kind, self.preset),
             self.choice_note,
             panes.HTML('<h3 class="rda-section-title">Reference (set point)</h3>'),
-            pn.Row(*self.setpoint_widgets[:3]), pn.Row(*self.setpoint_widgets[3:]),
+            *self.setpoint_rows,
             pn.Row(self.duration, self.reference, self.ref_omega),
             panes.HTML('<small>The live response follows the chosen shape; auto-tune and robustness '
                          'use the step set point (the paper\'s scenario).</small>'),
