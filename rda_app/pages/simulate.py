@@ -25,6 +25,7 @@ from rda_app.components.controllers import for_worker
 from rda_app.components.errors import InputError, describe
 from rda_app.components.job_panel import progress_updater, set_job_controls
 from rda_app.components.plots import ResultPlots
+from rda_app.components.shown import show_only
 from rda_app.components.solver import SolverSettings
 from rda_app.components.text import Message, esc
 from rda_app.components.vehicle_picker import VehiclePicker
@@ -91,6 +92,7 @@ class SimulatePage(pn.viewable.Viewer):
             panes.HTML("<small>One signal per plant input: constant, step (0 before the step time) "
                          "or sine (value = amplitude).</small>"), self.open_loop, sizing_mode="stretch_width")
         self.pid_card = pn.Column(self.pid, sizing_mode="stretch_width")
+        self.inputs_box = pn.Column(self.open_loop_card, self.pid_card, sizing_mode="stretch_width")
         self._job = None
         self.preset.on_click(self._on_preset)
         self.run_button.on_click(self.run)
@@ -281,8 +283,7 @@ class SimulatePage(pn.viewable.Viewer):
 
     def _sync_mode(self):
         pid = self.mode.value == CLOSED_LOOP
-        self.pid_card.visible = pid
-        self.open_loop_card.visible = not pid
+        show_only(self.inputs_box, [self.open_loop_card, self.pid_card], [not pid, pid])
         if self.plots.figures:
             self.prepare_plots()
 
@@ -296,7 +297,7 @@ class SimulatePage(pn.viewable.Viewer):
             pn.Column(
                 panes.HTML('<h3 class="rda-section-title">Vehicle</h3>'), self.picker,
                 panes.HTML('<h3 class="rda-section-title">Inputs</h3>'), self.mode,
-                self.open_loop_card, self.pid_card,
+                self.inputs_box,
                 panes.HTML('<h3 class="rda-section-title">Solver</h3>'), self.solver,
                 pn.Row(self.preset, self.run_button, self.cancel_button),
                 self.progress, self.download,

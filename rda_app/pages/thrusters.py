@@ -38,6 +38,7 @@ import tomli_w
 from rda_app.components import panes
 from rda_app.components import thrusters_model as tm
 from rda_app.components.errors import USER_ERRORS, InputError, describe
+from rda_app.components.shown import show_only
 from rda_app.components.text import Message, esc
 from rda_app.components.thrusters_plots import ThrusterPlots
 from rda_app.document import run_locked, with_document_lock
@@ -116,6 +117,9 @@ class ThrustersPage(pn.viewable.Viewer):
                                                css_classes=["rda-thr-freq"], visible=False)
         for w in (self.fraction, self.u_a, self.t_final, self.demand, self.rate, self.amplitude, self.frequency):
             w.stylesheets = [INVALID_CSS]
+        self.command_row = pn.Row(self.shape, self.fraction, self.demand)
+        self.shape_row = pn.Row(self.rate, self.amplitude, self.frequency)
+        self._show_drive_fields()
         self.drive_note = Message(kind="info", css_classes=["rda-thr-drive-note"])
         # thrust tracking: each controller mode's thrust-demand step at a low and a high advance speed
         self.track_model = pn.widgets.Select(label="Model", options=[], width=200, css_classes=["rda-thr-track-model"])
@@ -213,16 +217,20 @@ class ThrustersPage(pn.viewable.Viewer):
             self.request_update()
 
     def _on_drive(self):
-        """Show the fields of the chosen drive and input shape (the units follow the drive)."""
+        self._show_drive_fields()
+        self.request_update()
+
+    def _show_drive_fields(self):
+        """Show the fields of the chosen drive and input shape (the units follow the drive), each row by one
+        change of its children (:func:`show_only`)."""
         controlled = self.drive.value != "open_loop"
         shape = self.shape.value
         unit = "N" if controlled else "%"
-        self.fraction.visible = not controlled
-        self.demand.visible = controlled
-        self.rate.param.update(visible=shape == "ramp", label=f"Ramp rate [{unit}/s]")
-        self.amplitude.param.update(visible=shape == "sine", label=f"Sine amplitude [{unit}]")
-        self.frequency.visible = shape == "sine"
-        self.request_update()
+        self.rate.label = f"Ramp rate [{unit}/s]"
+        self.amplitude.label = f"Sine amplitude [{unit}]"
+        show_only(self.command_row, [self.shape, self.fraction, self.demand], [True, not controlled, controlled])
+        show_only(self.shape_row, [self.rate, self.amplitude, self.frequency],
+                  [shape == "ramp", shape == "sine", shape == "sine"])
 
     def _on_models(self):
         if "first_order" in (self.model_choice.value or []):
@@ -690,8 +698,8 @@ class ThrustersPage(pn.viewable.Viewer):
             title("Thrusters"), self.parameter_set,
             panes.HTML("<small>Models (overlaid)</small>", margin=(0, 5)), self.model_choice, self.note,
             title("Input"), self.drive, self.drive_note,
-            pn.Row(self.shape, self.fraction, self.demand),
-            pn.Row(self.rate, self.amplitude, self.frequency),
+            self.command_row,
+            self.shape_row,
             pn.Row(self.u_a, self.t_final),
             panes.HTML("<small>From rest at a fixed advance speed u_a. Open loop: the command is a fraction of "
                          "each model's range (volts, N m or rev/s); with a thruster controller it is the thrust "
