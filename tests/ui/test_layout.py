@@ -21,6 +21,7 @@ A view that fails is photographed at every size in test-artifacts/layout/ (every
 import pathlib
 
 import pytest
+from screenshots import ENABLED as PICTURES
 from screenshots import full_page
 from serving import ARTIFACTS
 from waiting import EVENT_TIMEOUT_MS, open_tab, settle
@@ -112,6 +113,7 @@ def test_page_fits(open_app, slug):
             assert out["count"] > 0, f"{where}: nothing measured"
             found = [f"{where}: {p}" for p in out["problems"] if not any(s in p for s in SCROLLS)]
             name = slug if view is None else f"{slug}-{view.split()[0].lower()}"
-            full_page(page, ARTIFACTS / "layout" / f"{name}-{width}x{height}.png", force=bool(found))
+            if PICTURES or found:   # the page has just settled for the measurement: no second wait without a picture
+                full_page(page, ARTIFACTS / "layout" / f"{name}-{width}x{height}.png", force=True)
             problems += found
     assert not problems, "\n".join(problems)
