@@ -77,6 +77,10 @@ def test_short_sweep_plots_the_cores_points_then_a_saturation_its_describing_fun
     short_sweep(page, 2)
     N = rda.identification.saturation_df(5.0, 2.0)
     page.locator(".rda-ident-notes").get_by_text(f"N(A) = {N:.4g}", exact=False).wait_for(timeout=EVENT_TIMEOUT_MS)
+    # the second sweep's points in the browser (its notes can be drawn before its data, as in one fresh-clone run)
+    page.wait_for_function("([db]) => { const s = Bokeh.documents[0].get_model_by_name('rda-ident-bode');"
+                           " return s && s.data.gp && Math.abs(s.data.gp[0] - s.data.gl[0] - db) < 1e-6 }",
+                           arg=[20 * float(np.log10(N))], timeout=EVENT_TIMEOUT_MS)
     np.testing.assert_allclose(column(page, "gp"), np.array(column(page, "gl")) + 20 * np.log10(N), atol=1e-9)
     assert np.all(np.array(column(page, "ghi")) > np.array(column(page, "gm")))
     assert np.all(np.isfinite(column(page, "gf")))
