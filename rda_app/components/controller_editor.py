@@ -70,7 +70,8 @@ class ControllerEditor(pn.viewable.Viewer):
         self.info = panes.HTML("", sizing_mode="stretch_width", css_classes=["rda-controller-info"])
         self.gain_box = pn.Column(sizing_mode="stretch_width", css_classes=["rda-controller-gains"])
         self.gains_label = panes.HTML("<b>Gains</b>", width=60)
-        self.gain_buttons = pn.Row(self.gains_label, self.paper_button, self.default_button)
+        self._gain_row = (self.gains_label, self.paper_button, self.default_button)
+        self.gain_buttons = pn.Row(*self._gain_row)
         self.setpoint_box = pn.FlexBox(*self.setpoint_widgets, sizing_mode="stretch_width")
         self.paper_button.on_click(lambda _: self.set_paper_gains())
         self.default_button.on_click(lambda _: self.set_kind(self.kind.value))
@@ -158,7 +159,7 @@ class ControllerEditor(pn.viewable.Viewer):
                 w.value = v
         show_only(self.setpoint_box, self.setpoint_widgets, [d in tracked for d, _, _ in SETPOINT_FIELDS])
         pid = controller is not None and type(controller).__name__ == "PID"
-        show_only(self.gain_buttons, [self.gains_label, self.paper_button, self.default_button], [True, pid, True])
+        show_only(self.gain_buttons, self._gain_row, [True, pid, True])
         self.gain_box.objects = rows
         self.changed += 1
 

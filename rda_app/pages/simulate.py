@@ -92,7 +92,8 @@ class SimulatePage(pn.viewable.Viewer):
             panes.HTML("<small>One signal per plant input: constant, step (0 before the step time) "
                          "or sine (value = amplitude).</small>"), self.open_loop, sizing_mode="stretch_width")
         self.pid_card = pn.Column(self.pid, sizing_mode="stretch_width")
-        self.inputs_box = pn.Column(self.open_loop_card, self.pid_card, sizing_mode="stretch_width")
+        self._input_cards = (self.open_loop_card, self.pid_card)
+        self.inputs_box = pn.Column(*self._input_cards, sizing_mode="stretch_width")
         self._job = None
         self.preset.on_click(self._on_preset)
         self.run_button.on_click(self.run)
@@ -283,7 +284,7 @@ class SimulatePage(pn.viewable.Viewer):
 
     def _sync_mode(self):
         pid = self.mode.value == CLOSED_LOOP
-        show_only(self.inputs_box, [self.open_loop_card, self.pid_card], [not pid, pid])
+        show_only(self.inputs_box, self._input_cards, [not pid, pid])
         if self.plots.figures:
             self.prepare_plots()
 

@@ -117,8 +117,9 @@ class ThrustersPage(pn.viewable.Viewer):
                                                css_classes=["rda-thr-freq"], visible=False)
         for w in (self.fraction, self.u_a, self.t_final, self.demand, self.rate, self.amplitude, self.frequency):
             w.stylesheets = [INVALID_CSS]
-        self.command_row = pn.Row(self.shape, self.fraction, self.demand)
-        self.shape_row = pn.Row(self.rate, self.amplitude, self.frequency)
+        self._command_fields = (self.shape, self.fraction, self.demand)
+        self._shape_fields = (self.rate, self.amplitude, self.frequency)
+        self.command_row, self.shape_row = pn.Row(*self._command_fields), pn.Row(*self._shape_fields)
         self._show_drive_fields()
         self.drive_note = Message(kind="info", css_classes=["rda-thr-drive-note"])
         # thrust tracking: each controller mode's thrust-demand step at a low and a high advance speed
@@ -228,9 +229,8 @@ class ThrustersPage(pn.viewable.Viewer):
         unit = "N" if controlled else "%"
         self.rate.label = f"Ramp rate [{unit}/s]"
         self.amplitude.label = f"Sine amplitude [{unit}]"
-        show_only(self.command_row, [self.shape, self.fraction, self.demand], [True, not controlled, controlled])
-        show_only(self.shape_row, [self.rate, self.amplitude, self.frequency],
-                  [shape == "ramp", shape == "sine", shape == "sine"])
+        show_only(self.command_row, self._command_fields, [True, not controlled, controlled])
+        show_only(self.shape_row, self._shape_fields, [shape == "ramp", shape == "sine", shape == "sine"])
 
     def _on_models(self):
         if "first_order" in (self.model_choice.value or []):

@@ -252,9 +252,8 @@ class TunerPage(pn.viewable.Viewer):
             for w, d in zip(self.setpoint_widgets, tm.ETA):
                 if d not in dofs and w.value != 0.0:
                     w.value = 0.0
-            for row, widgets, eta in ((self.setpoint_rows[0], self.setpoint_widgets[:3], tm.ETA[:3]),
-                                      (self.setpoint_rows[1], self.setpoint_widgets[3:], tm.ETA[3:])):
-                show_only(row, widgets, [d in dofs for d in eta])
+            for row, k in zip(self.setpoint_rows, (0, 3)):   # x y z, then phi theta psi
+                show_only(row, self.setpoint_widgets[k:k + 3], [d in dofs for d in tm.ETA[k:k + 3]])
         finally:
             self._hold = hold
 
